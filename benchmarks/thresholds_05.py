@@ -22,6 +22,7 @@ import numpy as np
 
 import helpers
 from helpers.checks.network import BETTER_THAN_LEANING, SOLVED
+from helpers.checks.tasks.network import PROBE_STATES, angular_velocity_probe
 from helpers.network import record_games
 
 from solutions import REPO, reference_answers
@@ -66,6 +67,13 @@ def _train(answers, climb, start_seed, climb_seed, noise=1.0, rounds=100):
     return climb(answers["average_score"], weights, noise, rounds, np.random.default_rng(climb_seed))
 
 
+def _probe(choose, weights) -> tuple[int, int]:
+    """The judge's angular-velocity probe on the seeds the tiers use: (fewest states that change, most)."""
+    act = lambda state: choose(weights, np.asarray(state, dtype=np.float32))  # noqa: E731
+    changes = [angular_velocity_probe(act, seed)[0] for seed in (0, 1000, 2000)]
+    return min(changes), max(changes)
+
+
 def measure(seeds: int = 100, games: int = 100) -> None:
     answers = lesson_answers()
     env, choose = answers["env"], answers["choose_action"]
@@ -79,13 +87,21 @@ def measure(seeds: int = 100, games: int = 100) -> None:
     reference = _train(answers, answers["hill_climb"], 0, 1)
     seconds = time.perf_counter() - started
     print(f"CartPole-v1, network 4-8-1 trained by hill climbing (tiers {BETTER_THAN_LEANING} and {SOLVED})")
-    print(f"{'network':34s}" + "".join(f"{name:>19s}" for name in sets))
-    print(f"{'reference (seeds 0, 1)':34s}" + "".join(f"{m:19.1f}" for m in scores(reference)))
+    print(f"{'network':34s}" + "".join(f"{name:>19s}" for name in sets) + "   probe: states that change (of "
+          f"{PROBE_STATES})")
+    print(f"{'reference (seeds 0, 1)':34s}" + "".join(f"{m:19.1f}" for m in scores(reference))
+          + "   {}-{}".format(*_probe(choose, reference)))
     print(f"  training time of the reference: {seconds:.1f} s")
     blind = _train(answers, _blind(answers["hill_climb"]), 0, 1)
-    print(f"{'angular velocity weights at 0':34s}" + "".join(f"{m:19.1f}" for m in scores(blind)))
+    print(f"{'angular velocity weights at 0':34s}" + "".join(f"{m:19.1f}" for m in scores(blind))
+          + "   {}-{}".format(*_probe(choose, blind)))
 
-    misses = {"correct": [0, 0], "blind": [0, 0]}
+    # A tier fails when the network misses its average on the visible or the hidden seeds, or when
+    # the judge's probe finds that its choice never changes with the angular velocity.
+    misses = {name: {"150 by score": 0, "475 by score": 0, "probe": 0, "150": 0, "475": 0}
+              for name in ("correct", "blind")}
+    fewest_changes = {"correct": PROBE_STATES, "blind": 0}
+    most_changes = {"correct": 0, "blind": 0}
     times = []
     for run in range(1, seeds + 1):
         for name, climb in (("correct", answers["hill_climb"]), ("blind", _blind(answers["hill_climb"]))):
@@ -95,12 +111,24 @@ def measure(seeds: int = 100, games: int = 100) -> None:
                 times.append(time.perf_counter() - started)
             hidden = [helpers.evaluate(env, lambda s: choose(weights, s), SEED_SETS[k]).mean()
                       for k in ("visible 0-9", "hidden 1000-1019", "hidden 2000-2019")]
-            misses[name][0] += min(hidden[0], hidden[1]) < BETTER_THAN_LEANING
-            misses[name][1] += min(hidden[0], hidden[2]) < SOLVED
+            low, high = _probe(choose, weights)
+            fewest_changes[name] = min(fewest_changes[name], low)
+            most_changes[name] = max(most_changes[name], high)
+            count = misses[name]
+            count["150 by score"] += min(hidden[0], hidden[1]) < BETTER_THAN_LEANING
+            count["475 by score"] += min(hidden[0], hidden[2]) < SOLVED
+            count["probe"] += low == 0
+            count["150"] += min(hidden[0], hidden[1]) < BETTER_THAN_LEANING or low == 0
+            count["475"] += min(hidden[0], hidden[2]) < SOLVED or low == 0
         if run % 10 == 0 or run == seeds:
-            print(f"  after {run} runs: correct answer misses 150 in {misses['correct'][0]}, 475 in "
-                  f"{misses['correct'][1]}; blind network misses 150 in {misses['blind'][0]}, 475 in "
-                  f"{misses['blind'][1]}; training median {np.median(times):.1f} s, max {max(times):.1f} s",
+            print(f"  after {run} runs (start seeds 10-{10 * run}):", flush=True)
+            for name in ("correct", "blind"):
+                c = misses[name]
+                print(f"    {name:8s} fails 150 in {c['150']:3d} ({c['150'] / run:6.1%}), 475 in {c['475']:3d} "
+                      f"({c['475'] / run:6.1%}); by its score alone 150: {c['150 by score']}, 475: "
+                      f"{c['475 by score']}; caught by the probe: {c['probe']} (states that change: "
+                      f"{fewest_changes[name]} to {most_changes[name]} of {PROBE_STATES})", flush=True)
+            print(f"    training of the correct answer: median {np.median(times):.1f} s, max {max(times):.1f} s",
                   flush=True)
 
     states, actions = record_games(env, answers["leaning_teacher"], seeds=range(20))

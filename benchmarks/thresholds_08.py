@@ -70,7 +70,7 @@ def measure(seeds: int = 10, games: int = 100, first_seed: int = 0) -> None:
     print(f"{'seed':>4} {'games':>5} {'train s':>7} {'visible':>8} {'hidden':>7} {'fresh: reached':>15} "
           f"{'fresh mean':>10} {'fresh 10-blocks >= 9':>21}")
     failures = {"visible": 0, "hidden": 0}
-    means = []
+    means, missed_blocks, all_blocks = [], 0, 0
     for seed in range(first_seed, first_seed + seeds):
         agent = agent_class(seed=seed)
         started = time.perf_counter()
@@ -81,11 +81,32 @@ def measure(seeds: int = 10, games: int = 100, first_seed: int = 0) -> None:
         blocks = [int(np.sum(scores[f"fresh 9000+{games}"][i:i + 10] > -200)) >= NEEDED for i in range(0, games, 10)]
         failures["visible"] += visible < NEEDED
         failures["hidden"] += hidden < NEEDED
+        missed_blocks += len(blocks) - sum(blocks)
+        all_blocks += len(blocks)
         means.append(float(np.mean(scores[f"fresh 9000+{games}"])))
         print(f"{seed:4d} {played:5d} {seconds:7.1f} {visible:5d}/10 {hidden:4d}/10 {fresh:9d}/{games} "
               f"{means[-1]:10.1f} {sum(blocks):14d}/{len(blocks)}", flush=True)
     print(f"agent seeds failing the visible test: {failures['visible']} of {seeds}, the hidden test: "
           f"{failures['hidden']} of {seeds}; fresh average score over the agents {np.mean(means):.1f}")
+    print(f"blocks of 10 fresh games with fewer than {NEEDED} flags (a correct answer failing a test like the "
+          f"hidden one): {missed_blocks} of {all_blocks} ({missed_blocks / max(all_blocks, 1):.1%})")
+
+    # A table indexed by the wrong box: train writes the right rows, get_action reads the row with
+    # position and velocity swapped. It trains as long as the lesson's loop allows, then drives.
+    to_box, low, high, epsilon_greedy = (answers[name] for name in ("to_box", "LOW", "HIGH", "epsilon_greedy"))
+
+    class ReadsTheWrongBox(agent_class):
+        def get_action(self, observation):
+            position_box = to_box(observation[0], low[0], high[0], self.boxes)
+            velocity_box = to_box(observation[1], low[1], high[1], self.boxes)
+            row = velocity_box * self.boxes + position_box  # should be position_box * boxes + velocity_box
+            return self.actions[epsilon_greedy(self.q[row], self.epsilon, self.rng)]
+
+    wrong_box = ReadsTheWrongBox(seed=first_seed)
+    played = train_like_the_lesson(wrong_box, env)
+    print(f"reads the table at the wrong box (agent seed {first_seed}, {played} games): visible "
+          f"{int(np.sum(reached(env, wrong_box, range(10)) > -200))}/10, hidden "
+          f"{int(np.sum(reached(env, wrong_box, range(4000, 4010)) > -200))}/10 (fails the test: it needs {NEEDED})")
 
     # A wrong answer that still learns: an update that looks ahead from the flag. Driving does not
     # catch it (the flag's row stays at 0, which only looks optimistic); the update check does.

@@ -22,6 +22,8 @@ import numpy as np
 from helpers.plots import Figure
 
 CAR_ACTIONS = ("push left", "no push", "push right")
+ACTION_COLOURS = {"push left": "#d95f02", "no push": "#bdbdbd", "push right": "#1b9e77"}
+OTHER_COLOURS = ("#d95f02", "#bdbdbd", "#1b9e77", "#7570b3", "#e7298a")
 
 
 def _grid(q, low, high):
@@ -68,8 +70,9 @@ def plot_box_values(q, low, high, *, path: Sequence[Sequence[float]] | None = No
     value_ax.set_title("Value of each box")
     from matplotlib.colors import ListedColormap
 
-    colours = ListedColormap(["#d95f02", "#bdbdbd", "#1b9e77", "#7570b3", "#e7298a"][:len(actions)]
-                             if len(actions) <= 5 else None)
+    # Mountain Car's pushes keep their colours whichever of them the table has (grey is "no push").
+    colours = ListedColormap([ACTION_COLOURS.get(name, OTHER_COLOURS[i]) for i, name in enumerate(actions)]
+                             ) if len(actions) <= len(OTHER_COLOURS) else "tab10"
     picture = action_ax.imshow(choice, origin="lower", extent=extent, aspect="auto", cmap=colours,
                                vmin=-0.5, vmax=len(actions) - 0.5, interpolation="nearest")
     bar = fig.colorbar(picture, ax=action_ax, ticks=range(len(actions)))

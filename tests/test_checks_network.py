@@ -142,19 +142,55 @@ def test_network_that_balances_passes_both_tiers(capsys):
     assert capsys.readouterr().out.count("✅") == 2
 
 
+# The weights that hill climbing with the angular velocity's weights held at 0 found (start seed 10,
+# climbing seed 11, rounded): by its score alone this network earns the 150 tier (212.6 on the
+# visible seeds, 234.5 and 227.6 on the hidden ones), which is why the judge probes it.
+BLIND_CLIMBED = {
+    "hidden": np.array([[1.4, -6.61, -0.5, 0.0], [-1.63, -0.67, 2.63, 0.0], [1.34, -5.35, 5.04, 0.0],
+                        [0.06, 4.92, 2.26, 0.0], [1.45, -3.7, -3.11, 0.0], [-1.34, -1.22, -3.15, 0.0],
+                        [-1.94, -5.07, -1.92, 0.0], [0.18, 0.98, 1.72, 0.0]]),
+    "output": np.array([-6.63, 0.5, 6.83, 2.43, 3.08, 1.27, -0.22, 0.33]),
+}
+BLIND = r"(?s)never changes with the pole's angular velocity \(the 4th number.*"
+
+
 def test_network_that_ignores_the_angular_velocity_fails_both_tiers():
-    """The usual wrong answer: the weights from state[3] are zero (the leaning agent, about 40)."""
+    """The usual wrong answer: the weights from state[3] are zero (here the leaning agent, about 40)."""
     weights = balancing_weights()
     weights["hidden"][:, 3] = 0.0
     for seeds in (range(10), range(1000, 1020)):
-        fails(check_network_agent, choose_action, weights, seeds=seeds, match=r"(?s)needs 150.*angular velocity")
-    fails(check_network_solved, choose_action, weights, seeds=range(2000, 2020),
-          match=r"(?s)solved at 475.*angular velocity")
+        fails(check_network_agent, choose_action, weights, seeds=seeds, match=BLIND + "column 4 of weights")
+    fails(check_network_solved, choose_action, weights, seeds=range(2000, 2020), match=BLIND + "all 0")
+
+
+def test_network_that_ignores_the_angular_velocity_fails_even_when_it_scores_enough():
+    """Hill climbing can partly make up for the missing number: the probe fails it, not the score."""
+    import helpers
+
+    env = helpers.make("CartPole-v1")
+    assert helpers.evaluate(env, lambda s: choose_action(BLIND_CLIMBED, s), range(10)).mean() >= 150
+    for seeds in (range(10), range(1000, 1020)):
+        fails(check_network_agent, choose_action, BLIND_CLIMBED, seeds=seeds, match=BLIND + "are all 0")
+    fails(check_network_solved, choose_action, BLIND_CLIMBED, seeds=range(2000, 2020), match=BLIND)
+
+
+def test_choose_action_that_drops_the_angular_velocity_fails():
+    """Weights that see it, but a choose_action that hides state[3] from the network."""
+    def drops_it(weights, state):
+        return choose_action(weights, np.array([state[0], state[1], state[2], 0.0]))
+
+    fails(check_network_agent, drops_it, balancing_weights(), seeds=range(10),
+          match=BLIND + "use the whole state")
+
+
+def test_network_that_always_pushes_one_way_is_judged_by_its_score():
+    always_left = {"hidden": np.zeros((8, 4)), "output": np.zeros(8)}  # chance 0.5: never above it, so 0
+    fails(check_network_agent, choose_action, always_left, seeds=range(3), match="needs 150")
 
 
 def test_network_agent_cannot_lower_the_target():
     weights = balancing_weights()
-    weights["hidden"][:, 3] = 0.0
+    weights["output"] *= -1  # pushes the wrong way: it sees every number but scores about 9
     fails(check_network_agent, choose_action, weights, seeds=range(10), target=10, match="needs 150")
 
 

@@ -325,6 +325,61 @@ def _ignored_inputs(student) -> list[str]:
     return [names[i] for i in range(4) if np.allclose(hidden[:, i], 0.0)]
 
 
+# The probe of the usual wrong answer, a network that ignores the angular velocity: states in which
+# the pole is nearly balanced, each asked again with only the angular velocity (state[3]) changed.
+# A network that balances changes its choice with it in most of them (measured on 100 hill-climbed
+# networks in benchmarks/thresholds_05.py); one that cannot see it never does.
+PROBE_STATES = 20
+PROBE_LIMITS = np.array([1.0, 1.0, 0.1, 0.0])  # cart position, cart velocity, pole angle; state[3] varies
+PROBE_SPEEDS = (-2.0, -1.5, -1.0, -0.5, -0.25, 0.0, 0.25, 0.5, 1.0, 1.5, 2.0)
+
+
+def probe_states(seed: int) -> list[np.ndarray]:
+    """The probe's states (made from ``seed``, so hidden tests ask other ones), angular velocity 0."""
+    rng = np.random.default_rng(int(seed) + 5050)
+    return [rng.uniform(-PROBE_LIMITS, PROBE_LIMITS).round(3) for _ in range(PROBE_STATES)]
+
+
+def angular_velocity_probe(act, seed: int) -> tuple[int, int]:
+    """Ask ``act(state)`` in the probe's states with every angular velocity of ``PROBE_SPEEDS``.
+
+    Returns ``(states whose choice changes with the angular velocity, different choices in all)``:
+    ``(0, 2)`` is a network that ignores the angular velocity; ``(0, 1)`` one that always pushes
+    the same way, whatever the state (its score says enough).
+    """
+    changes, seen = 0, set()
+    for state in probe_states(seed):
+        choices = set()
+        for speed in PROBE_SPEEDS:
+            asked = state.copy()
+            asked[3] = speed
+            choices.add(act(asked))
+        changes += len(choices) > 1
+        seen |= choices
+    return changes, len(seen)
+
+
+def _zero_column(student, column: int) -> bool:
+    try:
+        hidden = np.array(student.call("weights")["hidden"], dtype=float)
+    except Exception:  # no readable weights: the probe says enough
+        return False
+    return hidden.ndim == 2 and hidden.shape[1] == 4 and bool(np.allclose(hidden[:, column], 0.0))
+
+
+BLIND_MESSAGE = (
+    "Your network's choice never changes with the pole's angular velocity (the 4th number of the state, "
+    "state[3]): in {states} states that differed only in it, from {low:g} to {high:g}, it always pushed the "
+    "same way. So it cannot see where the pole is going, and a network that balances needs to. {cause}")
+BLIND_CAUSES = {
+    True: "Its weights from the angular velocity (column 4 of weights['hidden']) are all 0: let hill climbing "
+          "change every weight (a noisy copy adds noise to the whole of each array), and start from weights "
+          "that are not 0 there.",
+    False: "Check that your noisy copies change every weight, and that choose_action and forward use the "
+           "whole state (all 4 numbers).",
+}
+
+
 class _Average(Task):
     target = 0
     too_low = praise = ""
@@ -335,6 +390,10 @@ class _Average(Task):
         seeds = [int(s) for s in self.params.get("seeds", range(10))]
         if not seeds:
             raise Fail("This check needs at least one seed.")
+        changes, choices = angular_velocity_probe(network.act, seeds[0])
+        if changes == 0 and choices > 1:
+            raise Fail(BLIND_MESSAGE.format(states=PROBE_STATES, low=min(PROBE_SPEEDS), high=max(PROBE_SPEEDS),
+                                            cause=BLIND_CAUSES[_zero_column(student, 3)]))
         scores = []
         for seed in seeds:
             state, _ = env.reset(seed=seed)
