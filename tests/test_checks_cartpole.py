@@ -351,3 +351,32 @@ def test_a_ten_game_check_is_quick():
     seconds = time.perf_counter() - started
     print(f"10 games of 500 steps judged in {seconds:.2f} s")
     assert seconds < 6  # about 1-2 s on an idle 2-core laptop; the bound leaves room for a busy one
+
+
+def test_games_played_side_by_side_score_as_games_played_one_by_one():
+    from helpers.checks.tasks.cartpole import _game, play_side_by_side
+
+    def rule(state):
+        return int(state[2] > 0)  # falls after a few dozen steps, differently for each seed
+
+    def one_by_one(seed):
+        env = _game()
+        state, _ = env.reset(seed=seed)
+        total = 0.0
+        while True:
+            state, reward, terminated, truncated, _ = env.step(rule(state))
+            total += reward
+            if terminated or truncated:
+                return total
+
+    asked = []
+
+    def choose(pending):
+        asked.append(len(pending))
+        return [rule(state) for _, state in pending]
+
+    seeds = [0, 1, 2, 3]
+    scores = play_side_by_side(choose, seeds)
+    assert scores == [one_by_one(seed) for seed in seeds]
+    assert len(set(scores)) > 1, "the seeds should give games of different lengths"
+    assert len(asked) == max(scores) and asked[0] == len(seeds), "one question a step for all the games going"

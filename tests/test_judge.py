@@ -112,6 +112,58 @@ def test_a_bug_in_the_check_is_a_crash_not_a_fail():
     assert verdict(Broken(), {}) == {"op": "reply", "verdict": "crash", "message": "KeyError: 'oops'"}
 
 
+class Batched(Task):
+    """Asks ``f`` about several values in one round trip."""
+
+    def run(self, student):
+        return repr(student.call_many([("f", (x,)) for x in self.params["xs"]], label="f"))
+
+
+def test_a_batch_of_calls_gives_each_answer_in_order():
+    asked = []
+
+    def f(x):
+        asked.append(x)
+        return x * 10
+
+    assert verdict(Batched(xs=[1, 2, 3]), {"f": f})["message"] == "[10, 20, 30]"
+    assert asked == [1, 2, 3]
+
+
+def test_a_batch_stops_at_the_first_problem_with_its_own_message():
+    asked = []
+
+    def f(x):
+        asked.append(x)
+        if x == 2:
+            raise ValueError("two is bad")
+        if x == 9:
+            raise NotImplementedError()
+        return x
+
+    reply = verdict(Batched(xs=[1, 2, 3]), {"f": f})
+    assert reply["verdict"] == "fail" and reply["message"].startswith("f crashed with ValueError: two is bad")
+    assert asked == [1, 2], "the calls after a failing one must not be made"
+    assert verdict(Batched(xs=[9, 1]), {"f": f})["verdict"] == "notdone"
+    assert verdict(Batched(xs=[1]), {"f": lambda x: SneakyInt(1)})["verdict"] == "fail"
+
+
+def test_methods_of_several_objects_in_one_batch():
+    class Doubler:
+        def __init__(self, by):
+            self.by = by
+
+        def times(self, x):
+            return x * self.by
+
+    class Methods(Task):
+        def run(self, student):
+            handles = [student.call("make", by) for by in (2, 3)]
+            return repr(student.call_many([(h, (5,)) for h in handles], "times"))
+
+    assert verdict(Methods(), {"make": Doubler})["message"] == "[10, 15]"
+
+
 class Counter:
     def __init__(self):
         self.count = 0

@@ -316,6 +316,14 @@ class KernelSession:
     def handle(self, message):
         """Answer one question of the judge's."""
         op = message.get("op")
+        if op == "batch":  # several calls in one round trip (the games a check plays side by side)
+            replies = []
+            for call in message.get("calls", []):
+                replies.append(self.handle(call) if call.get("op") in ("call", "call_method") else
+                               {"op": "reply", "crash": f"unknown question in a batch {call.get('op')!r}"})
+                if "value" not in replies[-1] and "handle" not in replies[-1]:
+                    break  # the first problem ends the batch, as it would end a game
+            return {"op": "reply", "replies": replies}
         try:
             if op == "make_env":
                 import helpers

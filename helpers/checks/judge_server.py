@@ -68,7 +68,9 @@ class KernelStudent(Student):
         return {"__lent__": number, "type": lent.type_name, "methods": list(lent.methods)}
 
     def _ask(self, message):
-        reply = self.request(message)
+        return self._answer(self.request(message))
+
+    def _answer(self, reply):
         if self.pending is not None:
             raise self.pending
         if "notdone" in reply:
@@ -107,6 +109,28 @@ class KernelStudent(Student):
         args, kwargs = self._args(args, kwargs)
         return self._ask({"op": "call_method", "target": self._target(handle), "method": method,
                           "args": args, "kwargs": kwargs, "label": label})
+
+    def call_many(self, calls, method: str | None = None, label=None) -> list:
+        """``target(*args)``, or ``target.method(*args)``, for each ``(target, args)`` in one round trip.
+
+        The first call that fails raises, as it would on its own; the calls after it are not made.
+        """
+        questions = []
+        for target, args in calls:
+            tagged, _ = self._args(args, {})
+            question = {"op": "call", "target": self._target(target), "args": tagged, "kwargs": {}, "label": label}
+            if method is not None:
+                question.update(op="call_method", method=method)
+            questions.append(question)
+        if not questions:
+            return []
+        reply = self.request({"op": "batch", "calls": questions})
+        if "replies" not in reply:
+            return [self._answer(reply)]  # raises: the kernel could not run the batch
+        values = [self._answer(answer) for answer in reply["replies"]]
+        if len(values) < len(questions):
+            raise Crash("the student's kernel stopped a batch of calls without saying why")
+        return values
 
     def get_attr(self, handle, name: str):
         return self._ask({"op": "get_attr", "target": self._target(handle), "name": name})

@@ -47,6 +47,12 @@ class Student:
     def call_method(self, handle, method: str, *args, **kwargs):
         raise NotImplementedError
 
+    def call_many(self, calls, method: str | None = None, label=None) -> list:
+        """``call`` (or ``call_method``) for each ``(target, args)`` in ``calls``; a judge may send them at once."""
+        if method is None:
+            return [self.call(target, *args, label=label) for target, args in calls]
+        return [self.call_method(target, method, *args, label=label) for target, args in calls]
+
     def get_attr(self, handle, name: str):
         raise NotImplementedError
 

@@ -59,21 +59,22 @@ def _state(values) -> np.ndarray:
     return np.asarray(values, dtype=np.float32)
 
 
+def _checked(action, who="Your agent"):
+    problem = _action_problem(action)
+    if problem is not None:
+        raise Fail(f"{who} chose an action CartPole does not accept: {problem}")
+    return action
+
+
 class _Agent:
     """The student's agent, made in their kernel with a game of its own."""
 
     def __init__(self, task, student):
         self.student = student
-        name = str(task.params.get("agent_name") or "your class")
-        self.name = name
         self.handle = make_agent(task, student, ENV_ID)
 
     def act(self, state) -> int:
-        action = self.student.call_method(self.handle, "get_action", _state(state), label="get_action")
-        problem = _action_problem(action)
-        if problem is not None:
-            raise Fail(f"Your agent chose an action CartPole does not accept: {problem}")
-        return action
+        return _checked(self.student.call_method(self.handle, "get_action", _state(state), label="get_action"))
 
 
 def _play(agent: _Agent, env, seed: int, record=None) -> float:
@@ -87,6 +88,29 @@ def _play(agent: _Agent, env, seed: int, record=None) -> float:
         total += float(reward)
         if terminated or truncated:
             return total
+
+
+def play_side_by_side(choose, seeds) -> list[float]:
+    """One CartPole game per seed, played all at once; the total reward of each.
+
+    ``choose(asked)`` gets ``[(game number, state), ...]`` for the games still going and returns
+    their actions in that order: one question to the student's kernel a step for all the games,
+    instead of one a step for each (the checks are several times faster that way).
+    """
+    games = [_game() for _ in seeds]
+    states = [game.reset(seed=int(seed))[0] for game, seed in zip(games, seeds)]
+    totals = [0.0] * len(games)
+    going = list(range(len(games)))
+    while going:
+        actions = choose([(number, states[number]) for number in going])
+        still = []
+        for number, action in zip(going, actions):
+            states[number], reward, terminated, truncated, _ = games[number].step(action)
+            totals[number] += float(reward)
+            if not (terminated or truncated):
+                still.append(number)
+        going = still
+    return totals
 
 
 # -- lesson 2, exercise 1 ----------------------------------------------------------------------------
@@ -293,12 +317,17 @@ class _Average(Task):
     too_low = praise = ""
 
     def run(self, student):
-        agent = _Agent(self, student)
-        env = _game()
         seeds = [int(s) for s in self.params.get("seeds", range(10))]
         if not seeds:
             raise Fail("This check needs at least one seed.")
-        scores = [_play(agent, env, seed) for seed in seeds]
+        agents = [make_agent(self, student, ENV_ID) for _ in seeds]  # a fresh agent for each game
+
+        def choose(asked):
+            actions = student.call_many([(agents[number], (_state(state),)) for number, state in asked],
+                                        "get_action", label="get_action")
+            return [_checked(action) for action in actions]
+
+        scores = play_side_by_side(choose, seeds)
         facts = dict(mean=sum(scores) / len(scores), games=len(scores), worst=min(scores), best=max(scores),
                      target=self.target_value())
         if facts["mean"] < facts["target"]:
