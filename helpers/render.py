@@ -20,8 +20,10 @@ b'GIF89a'
 from __future__ import annotations
 
 import base64
+import html
 import io
 import math
+import os
 from typing import Sequence
 
 import numpy as np
@@ -34,6 +36,9 @@ GIF_WIDTH = 480  # pixels: big enough to see the pole's angle or the lake's hole
 MAX_FRAMES = 300  # a longer game keeps one frame in 2 (then 4, ...), so its GIF stays small
 MIN_SECONDS = 3.0  # a shorter game is slowed down to last this long (one frame a second at most)
 HOLD_SECONDS = 1.5  # how long the last picture stays before the GIF starts again
+# Set to "1" by the grader (c.GuardedExecute.draw_animations = False): a graded copy plays each
+# demo game but does not draw it, which saves a class of 30 a minute or more of grading.
+NO_ANIMATIONS_VARIABLE = "INTRO_AI_NO_ANIMATIONS"
 
 
 def record_episode(
@@ -222,6 +227,9 @@ def show_episode(
             to last at least 3 seconds; the last frame is then held for 1.5 seconds.
     """
     try:
+        if os.environ.get(NO_ANIMATIONS_VARIABLE) == "1":
+            result = run_episode(env, agent, seed=seed, max_steps=max_steps)
+            return GameSummary(f"Score {result.total_reward:g} in {result.steps} steps ({_ending(env, result)}).")
         frames, result = _record(env, agent, seed=seed, every=every, stride=stride, max_steps=max_steps,
                                  width=width)
     except NotImplementedError:  # the student's agent is still a stub
@@ -236,6 +244,22 @@ def show_episode(
     if caption:
         text = f"Score {result.total_reward:g} in {result.steps} steps ({_ending(env, result)})."
     return GifDisplay(frames_to_gif(frames, fps=fps, hold=HOLD_SECONDS, scale=scale), caption=text)
+
+
+class GameSummary:
+    """How a game went, shown instead of its GIF in a graded copy (the teacher's grader draws no GIFs)."""
+
+    NOTE = "The animation is not drawn when the notebook is graded: run this cell in JupyterLab to watch it."
+
+    def __init__(self, caption: str):
+        self.caption = caption
+        self.gif = b""
+
+    def __repr__(self) -> str:
+        return f"{self.caption}\n{self.NOTE}"
+
+    def _repr_html_(self) -> str:
+        return f"<p>{html.escape(self.caption)}<br/><em>{html.escape(self.NOTE)}</em></p>"
 
 
 def _ending(env, result: EpisodeResult) -> str:

@@ -155,3 +155,20 @@ def test_mountain_car_caption_says_it_reached_the_flag():
     assert "it reached the flag" in swings.caption
     stalls = show_episode(env, lambda state: 1, seed=0, every=8, width=None, stride=4)
     assert "time ran out" in stalls.caption
+
+
+def test_a_graded_copy_plays_the_game_but_draws_no_gif(monkeypatch):
+    from helpers.render import NO_ANIMATIONS_VARIABLE, GameSummary
+
+    env = helpers.make("CartPole-v1")
+    drawn = []
+    monkeypatch.setattr(env, "render", lambda: drawn.append(1))
+    monkeypatch.setenv(NO_ANIMATIONS_VARIABLE, "1")
+    shown = show_episode(env, lambda state: int(state[2] > 0), seed=0)
+    assert isinstance(shown, GameSummary) and not drawn
+    played = helpers.run_episode(env, lambda state: int(state[2] > 0), seed=0)
+    assert shown.caption == f"Score {played.total_reward:g} in {played.steps} steps (the game ended)."
+    assert "not drawn when the notebook is graded" in shown._repr_html_()
+    monkeypatch.setenv(NO_ANIMATIONS_VARIABLE, "0")
+    monkeypatch.undo()
+    assert isinstance(show_episode(env, lambda state: 0, seed=0), GifDisplay)

@@ -704,6 +704,9 @@ class GuardedExecute(Execute):
         list(PRELOAD),
         help="Modules imported before the notebook's first cell (so files beside it cannot replace them).").tag(config=True)
     guard_timeout = Integer(30, help="Seconds the kernel guard may take to answer.").tag(config=True)
+    draw_animations = Bool(
+        False, help="Draw the lessons' game GIFs in graded copies and feedback. Off, each demo game is still "
+                    "played and its score shown, which grades a class a minute or more faster.").tag(config=True)
     after_hang_timeout = Integer(
         10, help="Seconds a cell may run once code it uses has run out of time in an earlier cell of the same "
                  "notebook (0: the usual limit). A looping function then costs its first test the full limit "
@@ -864,6 +867,10 @@ class GuardedExecute(Execute):
             # the grader's own computer, not the student's work
             self.extra_arguments = [*self.extra_arguments, "--IPKernelApp.log_level=ERROR"]
         self._kernel_kwargs = {"env": {**os.environ, "PYTHONDONTWRITEBYTECODE": "1"}}
+        if not self.draw_animations:
+            from helpers.render import NO_ANIMATIONS_VARIABLE
+
+            self._kernel_kwargs["env"][NO_ANIMATIONS_VARIABLE] = "1"
         session_name = self.resources.get("metadata", {}).get("filename")
         if session_name:
             self._kernel_kwargs["env"]["JPY_SESSION_NAME"] = session_name
