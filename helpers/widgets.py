@@ -75,6 +75,11 @@ class Explorer:
             step, help)``; whole-number steps make a whole-number slider. It starts at the class's default.
         picture: ``picture(agent)`` gives a Figure of what the trained agent learned, drawn beside the
             curve after each run (for games without a map, where no q-table map is drawn).
+        max_games: the most games the games slider offers (default 3000).
+        goal_words: what the status line calls the games that reached ``goal``, as in "Games that
+            {goal_words}: 80% overall" (default "reached the goal"; "were won" for a game with an opponent).
+        report: ``report(agent)`` gives a line of text added to the status line after each run (for
+            example how the trained agent does in test games).
 
     Attributes:
         sliders: the sliders by name (``"epsilon"``, ..., ``"games"``).
@@ -101,6 +106,9 @@ class Explorer:
         exercise: str = "the exercises above",
         more_sliders: dict | None = None,
         picture: Callable[[object], object] | None = None,
+        max_games: int | None = None,
+        goal_words: str = "reached the goal",
+        report: Callable[[object], str] | None = None,
     ):
         if not callable(make_env) or hasattr(make_env, "step"):
             raise TypeError(
@@ -114,6 +122,11 @@ class Explorer:
             raise TypeError(
                 f"agent_class must be your agent's class (for example QLearningAgent), not {agent_class!r}."
             )
+        if max_games is not None and (isinstance(max_games, bool) or not isinstance(max_games, int)
+                                      or max_games < GAMES[1]):
+            raise ValueError(f"max_games must be a whole number of games, at least {GAMES[1]}, not {max_games!r}.")
+        if report is not None and not callable(report):
+            raise TypeError("report must be a function that takes the trained agent and gives a line of text.")
         if refresh_every is not None and refresh_every < 1:
             raise ValueError(f"refresh_every must be at least 1 game, not {refresh_every}.")
         self.make_env = make_env
@@ -124,6 +137,8 @@ class Explorer:
         self.refresh_every = refresh_every
         self.exercise = exercise
         self.picture = picture
+        self.goal_words = goal_words
+        self.report = report
         self.agent = None
         self.scores: list[float] = []
         self.error: BaseException | None = None
@@ -142,6 +157,7 @@ class Explorer:
             self.sliders[name] = slider
             rows.append(widgets.HBox([slider, widgets.HTML(f"<i>{help_text}</i>")]))
         label, low, high, step, fallback, help_text = GAMES
+        high = max_games or high
         self.sliders["games"] = widgets.IntSlider(
             value=int(_start_value("games", games, None, fallback, low, high)), min=low, max=high, step=step,
             description=label, continuous_update=False, style={"description_width": "110px"},
@@ -261,13 +277,15 @@ class Explorer:
         parts = [f"Trained {_count(games, 'game')} in {seconds:.1f} s.",
                  f"Average score of {recent}: <b>{scores[-last:].mean():.2f}</b>."]
         if self.goal is not None:
-            parts.append(f"Games that reached the goal: {np.mean(scores >= self.goal):.0%} overall, "
+            parts.append(f"Games that {html.escape(self.goal_words)}: {np.mean(scores >= self.goal):.0%} overall, "
                          f"{np.mean(scores[-last:] >= self.goal):.0%} in {recent}.")
         if hasattr(self.agent, "epsilon"):
             with greedy(self.agent):
                 result = run_episode(env, self.agent, seed=self.seed)
             parts.append(f"Playing greedily (epsilon 0), it scores <b>{result.total_reward:g}</b> "
                          f"in {_count(result.steps, 'step')}.")
+        if self.report is not None:
+            parts.append(html.escape(str(self.report(self.agent))))
         favourites = squares_with_a_favourite(env, getattr(self.agent, "q", None))
         if favourites is not None:
             learned, squares = favourites

@@ -221,3 +221,23 @@ def test_more_sliders_reach_the_agent_and_a_picture_is_drawn_after_training():
     assert RecordingAgent.made_with[-1]["boxes"] == 9
     assert drawn == [explorer.agent] and explorer.agent.q.shape == (81, 2)
     assert bytes(explorer.table_image.value[:8]) == PNG and explorer.table_image.layout.display is None
+
+
+def test_games_slider_can_go_further_and_the_status_speaks_of_the_game():
+    class Winner(RecordingAgent):
+        def get_action(self, state):  # the first empty square: beats nobody, but follows the rules
+            return int(np.flatnonzero(state == 0)[0])
+
+    tic_tac_toe = lambda: helpers.make("TicTacToe-v0")  # noqa: E731
+    explorer = Explorer(tic_tac_toe, Winner, games=8000, max_games=10000, goal=20, goal_words="were won",
+                        report=lambda agent: f"tested <{type(agent).__name__}>")
+    assert explorer.sliders["games"].max == 10000 and explorer.sliders["games"].value == 8000
+    explorer.sliders["games"].value = 30
+    explorer.train()
+    status = explorer.status.value
+    assert "Games that were won:" in status and "reached the goal" not in status
+    assert "tested &lt;Winner&gt;" in status  # the report's line, escaped
+    with pytest.raises(ValueError, match="max_games"):
+        Explorer(tic_tac_toe, Winner, max_games=5)
+    with pytest.raises(ValueError, match="games=8000 is outside"):
+        Explorer(tic_tac_toe, Winner, games=8000)  # without max_games, 3000 is the most

@@ -171,7 +171,7 @@ class LegalActions(Task):
 # Exercise 3: the agent class
 # --------------------------------------------------------------------------------------------
 
-_UNFINISHED = ("{exercise} isn't done yet: your agent (or a function from Exercises 1 and 2 that it uses) still "
+_UNFINISHED = ("{exercise} isn't done yet: your agent (or board_key or legal_actions, which it uses) still "
                "says `raise NotImplementedError()`. Finish it, run its cell, then run this test again.")
 
 # A board with X (mine) and O (theirs); seen by the player to move, who holds the 1s.

@@ -1,0 +1,55 @@
+"""Checker for the tic-tac-toe experiments lesson: a function that runs one experiment on given seeds.
+
+The judge calls your ``run_experiment(settings, seeds, games, ...)`` several times, with settings
+and seeds of its own, and looks at what comes back: the right kind of results, the same results
+for the same seeds, other results for other seeds, and results that follow the settings (a setting
+that cannot learn must not test as well as one that can). The adapter here only turns your
+results into plain data.
+
+A checker given a stub says the exercise is not started:
+
+>>> def unfinished(settings, seeds, games, opponent="random", first_player="agent"):
+...     raise NotImplementedError()
+>>> check_run_experiment(unfinished)
+Traceback (most recent call last):
+...
+helpers.checks.CheckFailed: Exercise 2 isn't done yet: its cell still says `raise NotImplementedError()`. Replace that line with your code, run the cell, then run this test again.
+"""
+
+from __future__ import annotations
+
+import numpy as np
+
+from helpers.checks.judge import judged, run_check
+
+NOT_PLAIN = "__not_plain__"
+
+
+def _plain(value):
+    """The results as plain data: lists, dicts with text keys, numbers; anything else by its type's name."""
+    if isinstance(value, np.ndarray):
+        value = value.tolist()
+    if isinstance(value, (list, tuple)):
+        return [_plain(item) for item in value]
+    if isinstance(value, dict):
+        return {str(key): _plain(item) for key, item in value.items()}
+    if value is None or type(value) in (bool, int, float, str):
+        return value
+    if isinstance(value, (np.bool_, np.integer, np.floating)):
+        return value.item()
+    return {NOT_PLAIN: type(value).__name__}
+
+
+@judged
+def check_run_experiment(run_experiment, *, seed: int = 0, games: int = 100, exercise: str = "Exercise 2") -> None:
+    """Check ``run_experiment(settings, seeds, games, opponent=..., first_player=...)``.
+
+    The judge picks the settings and seeds (made from ``seed``); short runs have ``games`` games.
+    """
+    __tracebackhide__ = True
+
+    def run(settings, seeds, games, **options):
+        return _plain(run_experiment(dict(settings), [int(s) for s in seeds], int(games), **options))
+
+    run_check("tictactoe_experiments.RunExperiment", {"seed": int(seed), "games": int(games)},
+              {"run_experiment": run}, exercise)
