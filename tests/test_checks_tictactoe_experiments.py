@@ -45,7 +45,7 @@ class TicTacToeAgent:
 
 def experiment(settings, seeds, games, opponent="random", first_player="agent", *, agent_seed=None,
                train_seed=None, shared_agent=False, make_agent=None, use_opponent=True, use_first=True,
-               test_first=True, train=True, keep=None, counts=False, fixed_games=None):
+               test_first=True, test_new=False, keep=None, counts=False, fixed_games=None):
     """The lesson's answer, with switches that turn it into a usual wrong one."""
     results, agent = [], None
     for seed in seeds:
@@ -54,9 +54,9 @@ def experiment(settings, seeds, games, opponent="random", first_player="agent", 
         against = (agent if opponent == "itself" else opponent) if use_opponent else "random"
         env = helpers.make("TicTacToe-v0", opponent=against, first_player=first_player if use_first else "agent")
         n = fixed_games or games
-        scores = helpers.train(env, agent, games=n, seed=seed if train_seed is None else train_seed,
-                               progress=False) if train else [10.0] * n
-        shares = outcome_shares(agent, seed=seed, first_player=first_player if test_first else "agent")
+        scores = helpers.train(env, agent, games=n, seed=seed if train_seed is None else train_seed, progress=False)
+        tested = TicTacToeAgent(**settings, seed=seed) if test_new else agent
+        shares = outcome_shares(tested, seed=seed, first_player=first_player if test_first else "agent")
         if counts:
             shares = {k: v * 200 for k, v in shares.items()}
         result = {**shares, "scores": scores}
@@ -107,7 +107,7 @@ def test_usual_mistakes_are_named():
     _fails(wrong(counts=True), "between 0 and 1")
     _fails(wrong(keep=("win", "loss", "scores")), "no 'draw'")
     _fails(wrong(fixed_games=50), "games=100")
-    _fails(wrong(train=False), "clearly better")
+    _fails(wrong(test_new=True), "clearly better")  # tests a new agent, not the trained one
     _fails(wrong(use_opponent=False), "perfect player never loses")
     _fails(wrong(use_first=False, test_first=False), "first_player=first_player")
 
