@@ -40,6 +40,15 @@ def _plain(value):
     return {NOT_PLAIN: type(value).__name__}
 
 
+def experiment_adapters(run_experiment) -> dict:
+    """What the judge asks of ``run_experiment``: run it, and hand back its results as plain data."""
+
+    def run(settings, seeds, games, **options):
+        return _plain(run_experiment(dict(settings), [int(s) for s in seeds], int(games), **options))
+
+    return {"run_experiment": run}
+
+
 @judged
 def check_run_experiment(run_experiment, *, seed: int = 0, games: int = 100, exercise: str = "Exercise 2") -> None:
     """Check ``run_experiment(settings, seeds, games, opponent=..., first_player=...)``.
@@ -47,9 +56,5 @@ def check_run_experiment(run_experiment, *, seed: int = 0, games: int = 100, exe
     The judge picks the settings and seeds (made from ``seed``); short runs have ``games`` games.
     """
     __tracebackhide__ = True
-
-    def run(settings, seeds, games, **options):
-        return _plain(run_experiment(dict(settings), [int(s) for s in seeds], int(games), **options))
-
     run_check("tictactoe_experiments.RunExperiment", {"seed": int(seed), "games": int(games)},
-              {"run_experiment": run}, exercise)
+              experiment_adapters(run_experiment), exercise)
