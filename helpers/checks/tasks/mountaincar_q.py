@@ -176,16 +176,18 @@ _PARAMETERS = ("boxes", "actions", "learning_rate", "discount", "epsilon", "epsi
 class _Car:
     """One of the student's agents, seen through ``student``."""
 
+    parameters = _PARAMETERS  # the keyword arguments the agent class must accept
+
     def __init__(self, student, exercise, settings):
-        self.student, self.exercise, self.boxes = student, exercise, settings["boxes"]
-        self.actions = list(settings["actions"])
+        self.student, self.exercise, self.boxes = student, exercise, settings.get("boxes")
+        self.actions = list(settings.get("actions", (0, 1, 2, 3)))
         try:
             self.handle = student.call("agent_class", **settings)
         except NotDone:
             raise Fail(_UNFINISHED.format(exercise=exercise)) from None
         except StudentError as error:
             if error.kind == "TypeError" and ("argument" in error.message or "positional" in error.message):
-                raise Fail(f"Your agent class must accept the keyword arguments {', '.join(_PARAMETERS)}: keep "
+                raise Fail(f"Your agent class must accept the keyword arguments {', '.join(self.parameters)}: keep "
                            f"the __init__ line as the exercise gives it. ({error.message})") from None
             raise Fail(f"Making your agent crashed with {error.kind}: {error.message}") from None
         if not isinstance(self.handle, Handle):

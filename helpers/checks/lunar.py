@@ -1,0 +1,123 @@
+"""Checkers for the Lunar Lander lesson: the pilot, the Q update, the agent and the trained agent.
+
+The games are played by the judge: your pilot or agent is only asked which engine to fire in each
+state it is shown, so it never touches the games it is scored on. A pilot that crashes gets its
+average and the tier it missed:
+
+>>> class FreeFall:
+...     def __init__(self, env): self.env = env
+...     def get_action(self, state): return 0
+>>> check_pilot(FreeFall)
+Traceback (most recent call last):
+...
+helpers.checks.CheckFailed: Your pilot averaged -139.2 over 10 games (worst -215.2, best -107.5); it needs -120 or more (a random pilot averages about -190). Look at how it crashes: is it falling too fast (state[3]), or tipping over (state[4] and state[5])?
+"""
+
+from __future__ import annotations
+
+import numpy as np
+
+from helpers.checks.judge import judged, run_check
+from helpers.checks.mountaincar_q import _table, agent_adapters
+from helpers.checks.qlearning import _value, q_update_adapter
+from helpers.episodes import greedy
+
+ENV_ID = "LunarLander-v3"
+SOLVED = 200  # LunarLander's official "solved" average score
+# The tiers, measured with benchmarks/thresholds_12.py (averages on the visible seeds 0-9, the hidden
+# seeds of each tier 1000-1019 / 2000-2019 / 3000-3019, and 100 fresh seeds 7000-7099):
+#   reference Pilot        272.4  253.4  272.5  273.3  fresh 269.0  (every tier, on every set)
+#   Gymnasium's heuristic  265.4  222.9  252.7  262.5  fresh 231.8
+#   random                -243.0 -201.0 -200.2 -187.9  fresh -182.2
+#   never fires (free fall) -139.2 on 0-9, -140.0 on 1000-1019, -125.8 fresh: fails the first tier
+#   ignores the angle (brakes only) -242.3 -254.0 -271.0 -247.9 fresh -232.4: fails the first tier
+#   upright only (no aiming, one braking speed) -98.6 -104.9 -72.8 -79.3: the first tier, not the second
+# The pilots are deterministic, so a correct answer's verdict never changes (failure rate 0).
+BETTER_THAN_RANDOM = -120
+POSITIVE = 0
+# The trained Q-learning agent's greedy average must reach this. Measured with
+# benchmarks/thresholds_12.py (the figures are there and next to the test in the lesson).
+TRAINED_TARGET = -120
+# The agent's settings while its parts are checked (the trained agent uses the lesson's own).
+PART_SETTINGS = dict(learning_rate=0.5, discount=0.99, epsilon=1.0, epsilon_decay=0.9, epsilon_min=0.0)
+
+
+def _name(agent_class) -> str:
+    return str(getattr(agent_class, "__name__", type(agent_class).__name__))
+
+
+def _pilot(task, agent_class, seeds, exercise):
+    run_check(task, {"seeds": [int(s) for s in seeds], "agent_name": _name(agent_class)},
+              {"agent_class": agent_class}, exercise)
+
+
+@judged
+def check_pilot(agent_class, *, seeds=range(10), exercise: str = "Exercise 1") -> None:
+    """First tier: the pilot's average over the seeded games is clearly better than random (-120 or more)."""
+    __tracebackhide__ = True
+    _pilot("lunar.BetterThanRandom", agent_class, seeds, exercise)
+
+
+@judged
+def check_pilot_positive(agent_class, *, seeds=range(10), exercise: str = "Exercise 1") -> None:
+    """Second tier: the pilot's average score is above 0."""
+    __tracebackhide__ = True
+    _pilot("lunar.Positive", agent_class, seeds, exercise)
+
+
+@judged
+def check_pilot_solved(agent_class, *, seeds=range(10), exercise: str = "Exercise 1") -> None:
+    """The stretch goal: an average of 200 or more, the score at which LunarLander counts as solved."""
+    __tracebackhide__ = True
+    _pilot("lunar.Solved", agent_class, seeds, exercise)
+
+
+@judged
+def check_lander_update(q_update, *, seed: int = 0, cases: int = 12, exercise: str = "Exercise 2") -> None:
+    """Check ``q_update(q, experience, learning_rate, discount)`` on Lunar Lander steps.
+
+    A crash or a landing ends the game (``terminated``); the 1000-step limit only cuts it short.
+    """
+    __tracebackhide__ = True
+    run_check("lunar.LanderUpdate", {"seed": int(seed), "cases": int(cases)},
+              {"q_update": q_update_adapter(q_update)}, exercise)
+
+
+def _state_adapter(state_of):
+    def run(observation):
+        return _value(state_of(np.asarray(observation, dtype=np.float32)))
+
+    return run
+
+
+@judged
+def check_lander_agent(agent_class, state_of, *, seed: int = 0, exercise: str = "Exercise 3") -> None:
+    """Take the agent apart: its table, ``state_of`` on real states, train, get_action, epsilon, seed."""
+    __tracebackhide__ = True
+    run_check("lunar.LanderAgent", {"seed": int(seed)},
+              {**agent_adapters(agent_class), "state_of": _state_adapter(state_of)}, exercise)
+
+
+@judged
+def check_trained_lander(agent, agent_class, *, seeds=range(10), exercise: str = "Exercise 3") -> None:
+    """The trained ``agent`` plays one greedy game per seed; its average must reach the target.
+
+    The judge makes and plays the games; the agent is asked only for its action (with epsilon 0).
+    """
+    __tracebackhide__ = True
+
+    def info():
+        if agent is None:
+            return None
+        return {"is_instance": isinstance(agent_class, type) and isinstance(agent, agent_class),
+                "table": _table(agent), "epsilon": _value(getattr(agent, "epsilon", None))}
+
+    def act(observation):
+        observation = np.asarray(observation, dtype=np.float32)
+        if hasattr(agent, "epsilon"):
+            with greedy(agent):
+                return _value(agent.get_action(observation))
+        return _value(agent.get_action(observation))
+
+    run_check("lunar.TrainedLander", {"seeds": [int(s) for s in seeds], "target": TRAINED_TARGET},
+              {"info": info, "act": act}, exercise)

@@ -1,0 +1,424 @@
+"""Lesson 12's checks as the judge runs them: the pilot's tiers, the update, the agent, the trained agent.
+
+The games are made and played here; the pilot or agent in the student's kernel is only asked
+which engine to fire in each state. The agent's parts are checked with the student's own
+``state_of``: the judge asks it for the rows of real states and checks that training changes the
+row of the state the lander was in.
+"""
+
+from __future__ import annotations
+
+import numpy as np
+
+from helpers.checks.lunar import BETTER_THAN_RANDOM, PART_SETTINGS, POSITIVE, SOLVED, TRAINED_TARGET
+from helpers.checks.tasks import Fail, Handle, NotDone, StudentError, Task, make_agent
+from helpers.checks.tasks.mountaincar_q import _Car
+from helpers.checks.tasks.qlearning import QUpdate, _close, _expected, _not_done, _number
+
+ENV_ID = "LunarLander-v3"
+ACTIONS = {0: "do nothing", 1: "fire the left engine", 2: "fire the main engine", 3: "fire the right engine"}
+_PARAMETERS = ("learning_rate", "discount", "epsilon", "epsilon_decay", "epsilon_min", "seed")
+
+
+def _game():
+    import gymnasium as gym
+
+    from helpers.quiet import silence_pygame
+
+    silence_pygame()
+    return gym.make(ENV_ID)  # with its 1000-step limit
+
+
+def _action_problem(action):
+    if type(action) is int and action in ACTIONS:
+        return None
+    from gymnasium.spaces import Discrete
+
+    from helpers.spaces import action_problem
+
+    if isinstance(action, Handle):
+        return (f"it returned a {action.type_name} object, but this game wants one whole number from 0 to 3 "
+                "(0 nothing, 1 left engine, 2 main engine, 3 right engine).")
+    return action_problem(action, Discrete(4), ACTIONS) or f"{action!r} is not one of the actions 0, 1, 2, 3."
+
+
+def play(choose, seed: int) -> tuple[float, int, bool]:
+    """One game made here; ``choose(state)`` gives each action. Returns (score, steps, landed or crashed)."""
+    env = _game()
+    state, _ = env.reset(seed=int(seed))
+    total, steps, terminated, truncated = 0.0, 0, False, False
+    while not (terminated or truncated):
+        action = choose(state)
+        state, reward, terminated, truncated, _ = env.step(action)
+        total += float(reward)
+        steps += 1
+    env.close()
+    return total, steps, bool(terminated)
+
+
+# --------------------------------------------------------------------------------------------
+# Exercise 1: the pilot, in tiers
+# --------------------------------------------------------------------------------------------
+
+class _Tier(Task):
+    target = 0
+    too_low = praise = ""
+
+    def run(self, student):
+        name = str(self.params.get("agent_name") or "your class")
+        handle = make_agent(self, student, ENV_ID)
+        seeds = [int(s) for s in self.params.get("seeds", range(10))]
+        if not seeds:
+            raise Fail("This check needs at least one seed, for example seeds=range(10).")
+
+        def choose(state):
+            action = student.call_method(handle, "get_action", np.asarray(state, dtype=np.float32),
+                                         label="get_action")
+            problem = _action_problem(action)
+            if problem is not None:
+                raise Fail(f"{name}'s get_action chose an action LunarLander does not accept: {problem}")
+            return action
+
+        scores = [play(choose, seed)[0] for seed in seeds]
+        facts = dict(mean=float(np.mean(scores)), games=len(scores), worst=min(scores), best=max(scores),
+                     target=self.target)
+        if facts["mean"] < self.target:
+            raise Fail(self.too_low.format(**facts))
+        return self.praise.format(**facts)
+
+
+class BetterThanRandom(_Tier):
+    """The first tier: an average of -120 or more (a random pilot averages about -190)."""
+
+    name = "lunar.BetterThanRandom"
+    target = BETTER_THAN_RANDOM
+    too_low = ("Your pilot averaged {mean:.1f} over {games} games (worst {worst:.1f}, best {best:.1f}); it needs "
+               "{target} or more (a random pilot averages about -190). Look at how it crashes: is it falling "
+               "too fast (state[3]), or tipping over (state[4] and state[5])?")
+    praise = "Your pilot averaged {mean:.1f} over {games} games: clearly better than random (target {target})."
+
+
+class Positive(_Tier):
+    """The second tier: a positive average."""
+
+    name = "lunar.Positive"
+    target = POSITIVE
+    too_low = ("Your pilot averaged {mean:.1f} over {games} games (worst {worst:.1f}, best {best:.1f}); this part "
+               "needs an average above {target}. Watch a game: a lander that tips over, drifts away from the pad "
+               "or hits the ground fast loses 100 points. Keep it upright first (the angle and how fast it "
+               "turns), then slow the fall more the closer it gets to the ground (the height, state[1]).")
+    praise = "Your pilot averaged {mean:.1f} over {games} games: a positive score (target above {target})."
+
+
+class Solved(_Tier):
+    """The stretch goal: an average of 200 or more."""
+
+    name = "lunar.Solved"
+    target = SOLVED
+    too_low = ("Your pilot averaged {mean:.1f} over {games} games; LunarLander is solved at {target}. To get there "
+               "the lander must land on the pad, between the flags, every time: lean a little towards the pad "
+               "(state[0]) and against the sideways drift (state[2]), and cut the engines once a leg touches "
+               "(state[6], state[7]).")
+    praise = "Solved! Your pilot averaged {mean:.1f} over {games} games (LunarLander is solved at {target})."
+
+
+# --------------------------------------------------------------------------------------------
+# Exercise 2: the Q update on Lunar Lander steps
+# --------------------------------------------------------------------------------------------
+
+ROWS = 162  # the lesson's suggested table (2 x 3 x 3 x 3 x 3 boxes); any table works for q_update
+
+
+def lander_update_cases(seed: int, count: int):
+    """(description, q-table, step, learning rate, discount, the right new value): fixed, then random."""
+    fixed = []
+    q = np.zeros((ROWS, 4))
+    fixed.append(("a first step: a new table, the main engine costs fuel (reward -0.3)", q,
+                  (40, 2, 41, -0.3, False), 0.1, 0.99, -0.03))
+    q = np.zeros((ROWS, 4))
+    q[13, 0], q[4] = -2.0, [5.0, 8.0, 6.0, 7.0]
+    fixed.append(("a crash: the lander hit the ground (reward -100, terminated=True)", q,
+                  (13, 0, 4, -100.0, True), 0.5, 0.99, -51.0))
+    q = np.zeros((ROWS, 4))
+    q[70, 1], q[71] = 3.0, [4.0, 2.0, 10.0, 1.0]
+    fixed.append(("the 1000th step, cut short by the time limit (terminated=False)", q, (70, 1, 71, 1.5, False),
+                  0.5, 0.9, 6.75))
+    q = np.zeros((ROWS, 4))
+    q[100, 0], q[101] = 20.0, [30.0, 25.0, 40.0, 35.0]
+    fixed.append(("a landing: the lander came to rest (reward +100, terminated=True)", q,
+                  (100, 0, 101, 100.0, True), 0.2, 0.99, 36.0))
+    rng = np.random.default_rng(seed)
+    for _ in range(count):
+        q = rng.uniform(-50, 50, size=(ROWS, 4)).round(2)
+        state, next_state = (int(s) for s in rng.choice(ROWS, size=2, replace=False))
+        terminated = bool(rng.random() < 0.35)
+        reward = float(rng.choice([-100.0, 100.0])) if terminated else round(float(rng.uniform(-3, 3)), 2)
+        step = (state, int(rng.integers(4)), next_state, reward, terminated)
+        lr, gamma = round(float(rng.uniform(0.05, 0.9)), 2), round(float(rng.uniform(0.8, 1.0)), 2)
+        fixed.append(("a random step", q, step, lr, gamma, _expected(q, step, lr, gamma)))
+    return fixed
+
+
+class LanderUpdate(QUpdate):
+    """Exercise 2: lesson 7's ``q_update`` on Lunar Lander steps (162 rows, 4 actions).
+
+    Params: ``seed`` and ``cases`` (random steps after the fixed ones).
+    """
+
+    name = "lunar.LanderUpdate"
+    shape = (ROWS, 4)
+
+    def cases(self, seed: int, count: int):
+        return lander_update_cases(seed, count)
+
+
+# --------------------------------------------------------------------------------------------
+# Exercise 3: the agent's parts, with the student's own state_of
+# --------------------------------------------------------------------------------------------
+
+def sample_states(seed: int, games: int = 6) -> list[np.ndarray]:
+    """States from real games (random engines), to ask the student's ``state_of`` about."""
+    rng = np.random.default_rng(seed)
+    env = _game()
+    states = []
+    for game in range(games):
+        state, _ = env.reset(seed=int(seed) * 100 + game)
+        done = False
+        while not done:
+            states.append(state)
+            state, _, terminated, truncated, _ = env.step(int(rng.integers(4)))
+            done = terminated or truncated
+    env.close()
+    return states
+
+
+class _Lander(_Car):
+    """One of the student's agents: a table of any number of rows (one per box) and 4 columns."""
+
+    parameters = _PARAMETERS
+
+    def table(self) -> np.ndarray:
+        seen = self._do("Reading agent.q", self.student.call, "table", self.handle)
+        make = "np.zeros((ROWS, 4))"
+        if seen is None:
+            raise Fail(f"Your agent has no q-table: make it in __init__ as self.q = {make}, one row per box.")
+        shape = seen.get("shape")
+        if seen.get("rows") is None or not shape or len(shape) != 2 or shape[1] != 4 or shape[0] < 2:
+            what = f"has shape {tuple(shape)}" if shape else f"is a {seen.get('type')}, not a numpy table"
+            hint = (" One row per box: state_of numbers the boxes, so the table is not one dimension per value."
+                    if shape and len(shape) > 2 else "")
+            raise Fail(f"agent.q {what}, but it needs one row per box (ROWS rows) and 4 columns, one per action: "
+                       f"{make}.{hint}")
+        return np.array(seen["rows"], dtype=float)
+
+    def action(self, observation) -> int:
+        got = self._do("get_action", self.student.call, "act", self.handle, np.float32(observation))
+        problem = _action_problem(got)
+        if problem is not None:
+            raise Fail(f"Your agent's get_action chose something LunarLander does not accept: {problem}"
+                       + (" Did you forget to `return` it?" if got is None else ""))
+        return got
+
+
+class LanderAgent(Task):
+    """Exercise 3: ``state_of`` on real states, then the agent's table, train, get_action, epsilon and seed.
+
+    Params: ``seed`` (which games the states come from).
+    """
+
+    name = "lunar.LanderAgent"
+
+    def _row_of(self, student, state, rows) -> int:
+        shown = np.round(np.asarray(state, dtype=float), 3).tolist()
+        try:
+            row = student.call("state_of", np.float32(state), label="state_of")
+        except NotDone:
+            raise _not_done(self.exercise) from None
+        except StudentError as error:
+            raise Fail(f"state_of({shown}) crashed with {error.kind}: {error.message}") from None
+        if row is None:
+            raise Fail(f"state_of({shown}) gave None: your function worked out a row but did not `return` it.")
+        if type(row) is float and row == int(row):
+            raise Fail(f"state_of({shown}) gave {row!r}, a decimal number. A row number is a whole number: use int(...).")
+        if type(row) is not int:
+            raise Fail(f"state_of({shown}) gave {_number(row)}, but it should give one whole number: a row of the q-table.")
+        if not 0 <= row < rows:
+            raise Fail(f"state_of({shown}) gave row {row}, but the agent's table has rows 0 to {rows - 1}. "
+                       "Make the table with ROWS rows, the product of your numbers of boxes, and number the boxes "
+                       "from 0: row = row * boxes + box, value by value.")
+        return row
+
+    def run(self, student):
+        ex = self.exercise
+        seed = int(self.params.get("seed", 0))
+
+        def new(agent_seed=0):
+            return _Lander(student, ex, {**PART_SETTINGS, "seed": agent_seed})
+
+        agent = new()
+        q = agent.table()
+        rows = q.shape[0]
+        if np.any(q != 0):
+            raise Fail("A new agent's q-table should be all zeros (it knows nothing yet), but it isn't.")
+        if not _close(agent.epsilon(), PART_SETTINGS["epsilon"]):
+            raise Fail(f"LanderAgent(epsilon={PART_SETTINGS['epsilon']}, ...) should start with agent.epsilon = "
+                       f"{PART_SETTINGS['epsilon']}, but it is {_number(agent.epsilon())}. Store it: "
+                       "self.epsilon = epsilon.")
+
+        states = sample_states(seed)
+        picked = [states[i] for i in np.random.default_rng(seed).choice(len(states), size=min(60, len(states)),
+                                                                         replace=False)]
+        row_of = {i: self._row_of(student, s, rows) for i, s in enumerate(picked)}
+        used = set(row_of.values())
+        if len(used) < 2:
+            raise Fail(f"state_of gave the same row, {used.pop()}, for {len(picked)} different states of real games: "
+                       "the agent could not tell them apart. Use a few values of the state (the angle, the speeds, "
+                       "the height), each in a few boxes.")
+        again = self._row_of(student, picked[0], rows)
+        if again != row_of[0]:
+            raise Fail("state_of gave two different rows for the same state: it should depend only on the state.")
+
+        # train: one step changes exactly the row of the box the lander was in, and the action's column
+        pairs = [(i, j) for i in row_of for j in row_of if row_of[i] != row_of[j]]
+        i, j = pairs[0]
+        before, after = picked[i], picked[j]
+        action = 2
+        agent.train((before, action, after, -1.0, False))
+        q = agent.table()
+        lr = PART_SETTINGS["learning_rate"]
+        changed = [tuple(int(k) for k in cell) for cell in np.argwhere(q != 0)]
+        right = (row_of[i], action)
+        shown = np.round(np.asarray(before, dtype=float), 3).tolist()
+        if not changed:
+            raise Fail("After agent.train(experience) the q-table is still all zeros: train should turn both "
+                       "observations into rows with state_of and call q_update(self.q, ...).")
+        if changed != [right]:
+            row, column = changed[0]
+            if row == row_of[j]:
+                why = "that is the row of next_state: update the row of the box the lander was in, experience.state"
+            elif column != action:
+                why = f"the column should be the action itself, {action} (the table has one column per action)"
+            else:
+                why = "use state_of(observation) to find the row, the same function get_action uses"
+            raise Fail(f"One step from the state {shown} (your state_of gives row {row_of[i]}) with action {action} "
+                       f"should change q[{right[0]}, {action}] only, but your agent changed q[{row}, {column}]: "
+                       f"{why}.")
+        if not _close(float(q[right]), -lr):
+            raise Fail(f"After one step with reward -1 from a new table (learning_rate={lr}), q[{right[0]}, {action}] "
+                       f"should be {-lr}, but it is {_number(float(q[right]))}. train should call q_update with "
+                       "self.learning_rate and self.discount, and the rows of both observations.")
+        if not _close(agent.epsilon(), PART_SETTINGS["epsilon"]):
+            raise Fail("Calling train changed epsilon. Epsilon shrinks once per game, in reduce_greediness.")
+
+        # get_action follows the table at epsilon 0: in fresh boxes, make one action the best
+        agent.set("epsilon", 0.0)
+        rng = np.random.default_rng(seed + 1)
+        asked = [k for k in row_of if row_of[k] not in (row_of[i], row_of[j])]
+        seen_rows = set()
+        for k in asked:
+            if row_of[k] in seen_rows or len(seen_rows) == 4:
+                continue
+            seen_rows.add(row_of[k])
+            state = picked[k]
+            best = int(rng.integers(4))
+            for other in set(ACTIONS) - {best}:
+                agent.train((state, other, state, -1.0, True))  # the other actions now look worse
+            chose = agent.action(state)
+            if chose != best:
+                row = row_of[k]
+                raise Fail(f"Your agent learned that action {best} is best in row {row} (the row state_of gives for "
+                           f"{np.round(np.asarray(state, dtype=float), 3).tolist()}; agent.q[{row}] is "
+                           f"{agent.table()[row].round(3).tolist()}), yet with epsilon 0 it chose {chose}. get_action "
+                           "should choose with epsilon_greedy from self.q[state_of(observation)], self.epsilon and "
+                           "self.rng.")
+        if agent.epsilon() != 0:
+            raise Fail("Calling get_action changed epsilon. Epsilon shrinks once per game, in reduce_greediness.")
+        agent.set("epsilon", 1.0)
+        if len({agent.action(picked[0]) for _ in range(60)}) <= 1:
+            raise Fail("With epsilon 1 your agent always chose the same action: it never explores. get_action "
+                       "should use self.epsilon with your epsilon_greedy.")
+        if not _close(agent.epsilon(), 1.0):
+            raise Fail("Calling get_action changed epsilon. Epsilon shrinks once per game, in reduce_greediness.")
+
+        agent._do("reduce_greediness()", student.call_method, agent.handle, "reduce_greediness")
+        if not _close(agent.epsilon(), PART_SETTINGS["epsilon_decay"]):
+            raise Fail(f"After one reduce_greediness(), epsilon should go from 1.0 to {PART_SETTINGS['epsilon_decay']}"
+                       f", but it is {_number(agent.epsilon())}. Use decay_epsilon with self.epsilon_decay and "
+                       "self.epsilon_min.")
+
+        def moves(agent_seed):
+            twin = new(agent_seed)
+            return [twin.action(picked[0]) for _ in range(40)]
+
+        if moves(3) != moves(3):
+            raise Fail("Two agents made with the same seed chose different moves. Make the agent's random generator "
+                       "from its seed (self.rng = np.random.default_rng(seed)) and give it to epsilon_greedy.")
+        if moves(3) == moves(4):
+            raise Fail("Agents made with seeds 3 and 4 chose exactly the same moves: your agent ignores its seed. "
+                       "Make its random generator with np.random.default_rng(seed).")
+        return (f"Your agent keeps one row per box ({rows} rows; {len(used)} of them used by {len(picked)} states "
+                "of real games), learns in the row of the state the lander was in, follows its table, explores "
+                "with epsilon and repeats itself with the same seed.")
+
+
+# --------------------------------------------------------------------------------------------
+# Exercise 3: the trained agent flies
+# --------------------------------------------------------------------------------------------
+
+class TrainedLander(Task):
+    """Exercise 3: the agent trained in the notebook, playing greedily, averages ``target`` or more.
+
+    Params: ``seeds``, ``target``.
+    """
+
+    name = "lunar.TrainedLander"
+
+    def run(self, student):
+        seeds = [int(s) for s in self.params.get("seeds", range(10))]
+        target = max(float(self.params.get("target", TRAINED_TARGET)), TRAINED_TARGET)
+        if not seeds:
+            raise Fail("Give at least one seed, for example seeds=range(10).")
+        try:
+            info = student.call("info")
+        except NotDone:
+            raise _not_done(self.exercise) from None
+        except StudentError as error:
+            raise Fail(f"Reading your agent crashed with {error.kind}: {error.message}") from None
+        if info is None:
+            raise Fail("There is no trained agent yet: `agent` is None. Finish Exercises 2 and 3, run their cells, "
+                       "then the training cell above (it makes `agent` and trains it), then this test.")
+        if not info.get("is_instance"):
+            raise Fail("`agent` should be the agent the training cell made from your LanderAgent class. "
+                       "Run the training cell again, then this test.")
+        table = info.get("table")
+        if not table or table.get("rows") is None:
+            raise Fail("agent.q should be a numpy table with one row per box and 4 columns. Check Exercise 3.")
+        if np.all(np.array(table["rows"], dtype=float) == 0):
+            raise Fail("Your agent's q-table is still all zeros: it has not learned anything. Run the training "
+                       "cell above (it trains `agent`), then this test.")
+
+        def choose(state):
+            try:
+                action = student.call("act", np.asarray(state, dtype=np.float32), label="get_action")
+            except NotDone:
+                raise _not_done(self.exercise) from None
+            except StudentError as error:
+                raise Fail(f"Your agent's get_action crashed with {error.kind}: {error.message}") from None
+            problem = _action_problem(action)
+            if problem is not None:
+                raise Fail(f"Your agent's get_action chose something LunarLander does not accept: {problem}")
+            return action
+
+        results = [play(choose, seed) for seed in seeds]
+        scores = [score for score, _, _ in results]
+        mean = float(np.mean(scores))
+        timed_out = sum(1 for _, _, ended in results if not ended)
+        if mean < target:
+            hover = (f" In {timed_out} of them it was still flying after 1000 steps." if timed_out else "")
+            raise Fail(f"Playing greedily, your trained agent averaged {mean:.1f} over {len(seeds)} games; it needs "
+                       f"{target:g} or more (a random pilot averages about -190).{hover} Train it with the "
+                       "lesson's settings (the training cell), and check that state_of uses the values that matter "
+                       "(the angle, the speeds, the height) with a few boxes each, and that train passes "
+                       "experience.terminated on to q_update.")
+        return (f"Playing greedily, your trained agent averaged {mean:.1f} over {len(seeds)} games (target "
+                f"{target:g}; a random pilot averages about -190).")
