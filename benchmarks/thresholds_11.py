@@ -85,7 +85,7 @@ def measure(seeds: int = 100, games: int = 20) -> None:
             settings, seeds, n, opponent, first_player, **switches)
 
     wrong = {
-        "one fixed seed for everything": variant(make=lambda settings, seed: agent_class(**settings, seed=0)),
+        "the agent made with seed 0 every time": variant(make=lambda settings, seed: agent_class(**settings, seed=0)),
         "the lesson's defaults, not the settings": variant(make=lambda settings, seed: agent_class(seed=seed)),
         "tests a new agent": variant(test=lambda settings, seed: agent_class(**settings, seed=seed)),
         "always against the random player": variant(game=lambda opponent, first: helpers.make("TicTacToe-v0")),

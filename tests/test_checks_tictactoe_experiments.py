@@ -1,7 +1,9 @@
 """The experiment checker passes a right run_experiment, fails a stub kindly, and names each usual mistake.
 
-Its thresholds (benchmarks/thresholds_11.py, 100 agent seeds each with the lesson's answer) are in
-helpers/checks/tasks/tictactoe_experiments.py next to them.
+Its thresholds (benchmarks/thresholds_11.py, 100 agent seeds each with the lesson's answer) and
+their figures are in helpers/checks/tasks/tictactoe_experiments.py next to them. A run that seeds
+the agent but trains every seed on the same games (helpers.train(..., seed=0)) is not caught: the
+judge sees only the results, and the agent's and the opponent's random numbers mix in every game.
 """
 
 import numpy as np
@@ -103,6 +105,7 @@ def test_usual_mistakes_are_named():
     _fails(lambda settings, seeds, games, opponent="random", first_player="agent": None, "forget `return results`")
     _fails(wrong(agent_seed=0, train_seed=0), "trained exactly the same way")
     _fails(wrong(shared_agent=True), "start from scratch")
+    _fails(wrong(agent_seed=0), "agent's own random numbers")  # only the games are seeded, not the agent
     _fails(wrong(make_agent=lambda seed: TicTacToeAgent(seed=seed)), "always moves at", "**settings")
     _fails(wrong(counts=True), "between 0 and 1")
     _fails(wrong(keep=("win", "loss", "scores")), "no 'draw'")

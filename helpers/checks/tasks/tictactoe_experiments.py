@@ -30,13 +30,17 @@ LEARNS = {"learning_rate": 0.5, "discount": 0.9, "epsilon": 1.0, "epsilon_decay"
 CANNOT_LEARN = {**LEARNS, "learning_rate": 0.0}
 LEARNING_GAMES = 1000
 
-# Thresholds, measured with the lesson's reference answer (benchmarks/thresholds_11.py, 100 agent
-# seeds each, 200 test games per seed, see there for the figures):
-# - ALWAYS_RANDOM trains like the random player: its training games are won about 58% of the time
-#   (300 games); more than RANDOM_TRAINING_WINS means the epsilon settings were not used.
-# - CANNOT_LEARN tests like the random player (about 55% wins); more than RANDOM_TEST_WINS (on
-#   average over two seeds) means the settings were not used.
-# - LEARNS, 1000 games, tests at least MARGIN better than CANNOT_LEARN (average over two seeds).
+# Thresholds, measured with the lesson's reference answer (python benchmarks/grading_thresholds.py
+# --lesson 11 --seeds 100 --games 10: agent seeds 1000-1099, 200 test games per seed):
+# - ALWAYS_RANDOM trains like the random player: training wins 58.4% on average (sd 2.6%), 64.3% at
+#   the most; more than RANDOM_TRAINING_WINS (4 sd above the mean) means the epsilon settings were not used.
+# - CANNOT_LEARN tests like the random player: 58.3% wins on average, 66.5% at the most, 62.7% at the
+#   most for the average of two seeds (as the check takes it); more than RANDOM_TEST_WINS means the
+#   settings were not used.
+# - LEARNS, 1000 games: 89.2% test wins on average (77.5% at the fewest); it beats CANNOT_LEARN by
+#   30.8% on average over a pair of seeds and 25.8% at the least (50 pairs), against a MARGIN of 15%.
+#   With 500 games the least was 11.0%, below the margin, so the check trains 1000.
+# The whole check passed on its visible (0) and hidden (2031) seeds and on 10 fresh ones (7000-7009).
 RANDOM_TRAINING_WINS = 0.70
 RANDOM_TEST_WINS = 0.70
 MARGIN = 0.15
@@ -196,11 +200,15 @@ class RunExperiment(Task):
             raise Fail(f"{words_second} gave the same results as with the agent moving first ({words}). Make the "
                        "training game with first_player=first_player, and test with it too "
                        "(outcome_shares(agent, seed=seed, first_player=first_player)).")
-        itself, words_itself = call(QUICK, [a], games, opponent="itself")
+        itself, words_itself = call(QUICK, [a, b], games, opponent="itself")
         if _same(itself[0], first[0]):
-            raise Fail(f"{words_itself} gave the same results as against the random player ({words}). With "
-                       "opponent=\"itself\" the agent plays against itself: make the training game with "
+            raise Fail(f"{words_itself} gave the same results for seed {a} as against the random player ({words}). "
+                       "With opponent=\"itself\" the agent plays against itself: make the training game with "
                        "opponent=agent.")
+        if _same(itself[0]["scores"], itself[1]["scores"]):
+            raise Fail(f"In {words_itself} seeds {a} and {b} trained exactly the same way. When the agent plays "
+                       "itself, every move of the game comes from the agent's own random numbers, so the agent must "
+                       "be made with the seed: TicTacToeAgent(**settings, seed=seed).")
         return (f"run_experiment gives one result per seed, the same for the same seed and other ones for other "
                 f"seeds, and follows its settings: learning_rate 0 tested {stuck_wins:.0%} wins, a setting that "
                 f"learns {learned_wins:.0%} after {LEARNING_GAMES} games.")
