@@ -211,6 +211,7 @@ c.GuardedExecute.notebook_timeout = 900    # seconds one notebook may run in all
 c.GuardedExecute.max_output_kb = 1024      # output kept per cell, in kB (0: no limit)
 c.GuardedExecute.max_kernel_restarts = 2   # new kernels after a crash, per notebook
 c.GuardedExecute.seatbelt = True           # keep notebooks out of the course's other files
+c.GuardedExecute.draw_animations = False   # True: graded copies and feedback show the games' GIFs (slower)
 # For a class you do not trust: run each notebook in a bubblewrap sandbox (Linux, `apt-get install
 # bubblewrap`) that sees only its own folder, the Python installation and helpers/, with no network.
 # Without bubblewrap, grading stops and says so (c.GuardedExecute.sandbox_fallback = True grades anyway).

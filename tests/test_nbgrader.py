@@ -11,6 +11,7 @@ that raises, an infinite loop, a kernel that dies, deleted cells, hidden tests i
 
 import ast
 import csv
+import json
 import math
 import shutil
 import time
@@ -372,6 +373,21 @@ def test_grading_logs_only_what_a_teacher_must_act_on(lesson, graded):
         broken = result["logs"]["broken"]
         stopped = [line for line in (broken.stdout + broken.stderr).splitlines() if "was still running" in line]
         assert stopped and all(line.split("] ", 1)[-1].startswith("broken: ") for line in stopped), stopped
+
+
+@pytest.mark.slow
+def test_graded_copies_play_the_demo_games_without_drawing_them(lesson, graded):
+    """c.GuardedExecute.draw_animations is off: show_episode plays the game and shows its score."""
+    from helpers.render import GameSummary
+
+    result = graded(lesson)
+    cells = [c for c in read(result["course"] / "autograded" / "solved" / lesson / f"{lesson}.ipynb").cells
+             if c.cell_type == "code" and "show_episode(" in c.source]
+    if not cells:
+        pytest.skip(f"{lesson} shows no game")
+    shown = [json.dumps(c.get("outputs", [])) for c in cells]
+    assert not any("data:image/gif" in text for text in shown), f"{lesson}: a graded copy drew a GIF"
+    assert any(GameSummary.NOTE in text for text in shown), f"{lesson}: no game's score was shown"
 
 
 @pytest.mark.slow
