@@ -5,11 +5,24 @@ Run from the repository root: ``python benchmarks/grading_thresholds.py --lesson
 of fresh games each network plays).
 
 It trains the lesson's reference answer exactly as the notebook does (start weights from seed 0,
-hill climbing with seed 1, noise 1, up to 100 rounds, 10 training games with seeds 100-109) and
+hill climbing with seed 1, noise 1, up to 100 rounds, 20 training games with seeds 100-119) and
 scores it on the visible seeds (0-9), the hidden ones (1000-1019 and 2000-2019) and fresh ones.
 Then the same training with other seeds (start seed s, climbing seed s + 1) shows how often a
 correct answer misses a tier, and the usual wrong answer, a network whose weights from the
-angular velocity are held at 0, shows that it fails. Last: what copying the teacher gives.
+angular velocity are held at 0 (every 5th run: it climbs all 100 rounds), shows that it fails. A
+tier fails on a low average or when the judge's probe (helpers/checks/tasks/network.py) finds
+that the network's choice never changes with the angular velocity. Last: what copying gives.
+
+Measured on 2026-12-19, 2 cores shared with other runs (load average 5 to 10), --seeds 100:
+
+    reference (seeds 0, 1): 500.0 on visible, both hidden sets and 100 fresh; probe 20 of 20 states
+      change; training 3.9 s
+    angular velocity weights at 0: 404.3, 447.1, 468.4, fresh 434.2; probe 0 of 20
+    100 correct runs (s = 10 ... 1000): fail 150 in 0 (0.0%), 475 in 0 (0.0%); probe 10 to 20 of 20
+      states change; training median 2.2 s, max 13.8 s
+    20 blind runs: fail 150 in 20, 475 in 20 (all by the probe); by their score alone they would
+      miss 150 in 2 of 20 and 475 in 15 of 20
+    (with 10 training games instead of 20, 50 runs: the correct answer failed 475 in 3 of 50)
 """
 
 from __future__ import annotations
@@ -103,8 +116,12 @@ def measure(seeds: int = 100, games: int = 100) -> None:
     fewest_changes = {"correct": PROBE_STATES, "blind": 0}
     most_changes = {"correct": 0, "blind": 0}
     times = []
+    blind_runs = 0
     for run in range(1, seeds + 1):
-        for name, climb in (("correct", answers["hill_climb"]), ("blind", _blind(answers["hill_climb"]))):
+        # The blind network every 5th run only: it climbs all 100 rounds, and the probe catches every one.
+        wrong = (("blind", _blind(answers["hill_climb"])),) if run % 5 == 1 else ()
+        blind_runs += bool(wrong)
+        for name, climb in (("correct", answers["hill_climb"]), *wrong):
             started = time.perf_counter()
             weights = _train(answers, climb, 10 * run, 10 * run + 1)
             if name == "correct":
@@ -122,10 +139,10 @@ def measure(seeds: int = 100, games: int = 100) -> None:
             count["475"] += min(hidden[0], hidden[2]) < SOLVED or low == 0
         if run % 10 == 0 or run == seeds:
             print(f"  after {run} runs (start seeds 10-{10 * run}):", flush=True)
-            for name in ("correct", "blind"):
+            for name, runs in (("correct", run), ("blind", blind_runs)):
                 c = misses[name]
-                print(f"    {name:8s} fails 150 in {c['150']:3d} ({c['150'] / run:6.1%}), 475 in {c['475']:3d} "
-                      f"({c['475'] / run:6.1%}); by its score alone 150: {c['150 by score']}, 475: "
+                print(f"    {name:8s} ({runs} runs) fails 150 in {c['150']:3d} ({c['150'] / runs:6.1%}), 475 in "
+                      f"{c['475']:3d} ({c['475'] / runs:6.1%}); by its score alone 150: {c['150 by score']}, 475: "
                       f"{c['475 by score']}; caught by the probe: {c['probe']} (states that change: "
                       f"{fewest_changes[name]} to {most_changes[name]} of {PROBE_STATES})", flush=True)
             print(f"    training of the correct answer: median {np.median(times):.1f} s, max {max(times):.1f} s",

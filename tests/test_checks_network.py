@@ -143,8 +143,11 @@ def test_network_that_balances_passes_both_tiers(capsys):
 
 
 # The weights that hill climbing with the angular velocity's weights held at 0 found (start seed 10,
-# climbing seed 11, rounded): by its score alone this network earns the 150 tier (212.6 on the
-# visible seeds, 234.5 and 227.6 on the hidden ones), which is why the judge probes it.
+# climbing seed 11, 10 training games, rounded): by its score alone this network earns the 150 tier
+# (212.6 on the visible seeds, 234.5 and 227.6 on the hidden ones), which is why the judge probes it.
+# benchmarks/thresholds_05.py (2026-12-19, at the lesson's defaults): such blind networks would earn
+# 150 in 18 of 20 runs and 475 in 5 of 20 by their score; the probe fails all 20. A correct answer
+# trained with 100 other seeds fails neither tier (0 of 100 each; its probe: 10 to 20 of 20 states change).
 BLIND_CLIMBED = {
     "hidden": np.array([[1.4, -6.61, -0.5, 0.0], [-1.63, -0.67, 2.63, 0.0], [1.34, -5.35, 5.04, 0.0],
                         [0.06, 4.92, 2.26, 0.0], [1.45, -3.7, -3.11, 0.0], [-1.34, -1.22, -3.15, 0.0],
