@@ -128,6 +128,11 @@ def plot_curve(values, *, title: str, ylabel: str, xlabel: str, total: int | Non
     return fig
 
 
+def _plural(word: str) -> str:
+    """try -> tries, round -> rounds, epoch -> epochs."""
+    return word[:-1] + "ies" if word.endswith("y") and word[-2:-1] not in tuple("aeiou") else word + "s"
+
+
 def _png(fig) -> bytes:
     buffer = io.BytesIO()
     fig.savefig(buffer, format="png", dpi=72)
@@ -258,7 +263,7 @@ class Trainer:
 
     def _draw(self, title: str | None = None) -> None:
         best = (np.maximum.accumulate(self.values) if self.values else []) if self.best else None
-        fig = plot_curve(self.values, title=title or f"{self.title} ({len(self.values)} {self.xlabel}s)",
+        fig = plot_curve(self.values, title=title or f"{self.title} ({len(self.values)} {_plural(self.xlabel)})",
                          ylabel=self.ylabel, xlabel=self.xlabel, total=self._planned(), goal=self.goal, best=best)
         self.image.value = _png(fig)
 
@@ -288,7 +293,7 @@ class Trainer:
             final = f" Last {html.escape(self.ylabel)}: <b>{self.values[-1]:.3g}</b>." if self.values else ""
             if self.best and self.values:
                 final = f" Best {html.escape(self.ylabel)}: <b>{max(self.values):.3g}</b>."
-            self.status.value = (f"Trained for {len(self.values)} {self.xlabel}s in "
+            self.status.value = (f"Trained for {len(self.values)} {_plural(self.xlabel)} in "
                                  f"{time.perf_counter() - started:.1f} s.{final}")
         except NotImplementedError as error:
             self.error = error
