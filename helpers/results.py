@@ -39,7 +39,7 @@ FILE_NAME = "results.json"
 MAX_NUMBERS = 20_000  # a few learning curves; keeps the file small
 LESSON_FOLDER = re.compile(r"^(\d\d)-[a-z0-9-]+$")
 # The lessons that save something for the analysis (by number: a folder name may change).
-EXPECTED_LESSONS = (3, 4, 6, 7)
+EXPECTED_LESSONS = (3, 4, 5, 6, 7, 8, 9, 10, 11, 12)
 
 
 class ResultsError(ValueError):

@@ -162,3 +162,20 @@ def test_gather_looks_nowhere_during_grading(course, monkeypatch):
     gathered = gather_results(course)
     assert gathered.found == {} and gathered.missing == []
     assert "being graded" in gathered.problems[0][1]
+
+
+def test_expected_lessons_are_exactly_the_lessons_that_save_results():
+    """Lesson 13 names the lessons with no saved results yet: the list must match the lessons."""
+    import re
+    from pathlib import Path
+
+    import nbformat
+
+    saving = set()
+    for path in sorted((Path(__file__).resolve().parents[1] / "solutions").glob("*/*.ipynb")):
+        nb = nbformat.read(path, as_version=4)
+        for cell in nb.cells:
+            graded = cell.metadata.get("nbgrader", {}).get("grade") or cell.metadata.get("nbgrader", {}).get("solution")
+            if cell.cell_type == "code" and not graded and re.search(r"save_results\(\s*\"" + path.stem, cell.source):
+                saving.add(int(path.stem[:2]))
+    assert saving == set(helpers.results.EXPECTED_LESSONS)
