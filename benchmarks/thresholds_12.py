@@ -6,8 +6,8 @@ and 100 fresh ones (7000-7099), against the tiers -120, 0 and 200.
 
 Part 2, the Q-learning agent: for each agent seed the reference LanderAgent trains as the lesson's
 training cell does (300 games, the first seeded 0), then plays greedily on the visible test seeds
-(0-9), the hidden ones (5000-5019) and fresh ones (9000 on). The test needs an average of
-TRAINED_TARGET or more on each set. Then the wrong answers that train: an update that looks ahead
+(0-19), the hidden ones (5000-5019) and fresh ones (9000 on). The test needs an average of
+TRAINED_TARGET or more for the median game score on each set. Then the wrong answers that train: an update that looks ahead
 from a terminal state, and a table indexed by the wrong box (next_state's row).
 
     python benchmarks/grading_thresholds.py --lesson 12 --seeds 100 --games 20
@@ -72,10 +72,10 @@ def greedy_scores(env, agent, seeds) -> np.ndarray:
 
 def agents(answers, env, seeds: int, games: int, first_seed: int = 0) -> None:
     agent_class = answers["LanderAgent"]
-    sets = {"visible": range(10), "hidden": range(5000, 5020)}
+    sets = {"visible": range(20), "hidden": range(5000, 5020)}
     print(f"Lesson 12 Q-learning: reference LanderAgent ({answers['ROWS']} rows), {GAMES} training games, agent "
-          f"seeds {first_seed}-{first_seed + seeds - 1}; a test passes with a greedy average of {TRAINED_TARGET}")
-    print(f"{'seed':>4} {'train s':>7} {'last 50':>8} {'visible':>8} {'hidden':>8} {'fresh':>8}")
+          f"seeds {first_seed}-{first_seed + seeds - 1}; a test passes with a greedy median of {TRAINED_TARGET}")
+    print(f"{'seed':>4} {'train s':>7} {'last 50':>8}   median (mean): {'visible':>14} {'hidden':>14} {'fresh':>14}")
     rows = []
     for seed in range(first_seed, first_seed + seeds):
         agent = agent_class(seed=seed)
@@ -83,14 +83,14 @@ def agents(answers, env, seeds: int, games: int, first_seed: int = 0) -> None:
         scores = helpers.train(env, agent, games=GAMES, seed=0, progress=False)
         seconds = time.perf_counter() - started
         fresh = range(9000 + games * seed, 9000 + games * (seed + 1))
-        means = [greedy_scores(env, agent, s).mean() for s in (*sets.values(), fresh)]
-        rows.append(means)
-        print(f"{seed:4d} {seconds:7.1f} {np.mean(scores[-50:]):8.1f} {means[0]:8.1f} {means[1]:8.1f} {means[2]:8.1f}",
-              flush=True)
+        played = [greedy_scores(env, agent, s) for s in (*sets.values(), fresh)]
+        rows.append([float(np.median(p)) for p in played])
+        shown = "".join(f"{np.median(p):7.1f} ({p.mean():6.1f})" for p in played)
+        print(f"{seed:4d} {seconds:7.1f} {np.mean(scores[-50:]):8.1f}                {shown}", flush=True)
     rows = np.array(rows)
     for column, name in enumerate(("visible", "hidden", f"fresh ({games} games each)")):
         values = rows[:, column]
-        print(f"{name}: mean {values.mean():.1f}, min {values.min():.1f}, 5th percentile "
+        print(f"{name} medians: mean {values.mean():.1f}, min {values.min():.1f}, 5th percentile "
               f"{np.percentile(values, 5):.1f}; agent seeds below {TRAINED_TARGET}: "
               f"{int(np.sum(values < TRAINED_TARGET))} of {len(values)}")
     either = int(np.sum((rows[:, 0] < TRAINED_TARGET) | (rows[:, 1] < TRAINED_TARGET)))
@@ -117,7 +117,7 @@ def wrong_agents(answers, env, seeds: int = 3) -> None:
         for seed in range(seeds):
             agent = cls(seed=seed)
             helpers.train(env, agent, games=GAMES, seed=0, progress=False)
-            means.append((greedy_scores(env, agent, range(10)).mean(), greedy_scores(env, agent, range(5000, 5020)).mean()))
+            means.append((greedy_scores(env, agent, range(20)).mean(), greedy_scores(env, agent, range(5000, 5020)).mean()))
         shown = ", ".join(f"{v:.0f}/{h:.0f}" for v, h in means)
         print(f"{name} (agent seeds 0-{seeds - 1}, visible/hidden averages): {shown}", flush=True)
 

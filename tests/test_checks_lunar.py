@@ -251,8 +251,19 @@ def test_a_trained_agent_passes(capsys):
 
 
 def test_an_agent_no_better_than_random_fails():
-    with pytest.raises(CheckFailed, match="needs -120 or more"):
+    with pytest.raises(CheckFailed, match="needs a median of -100 or more"):
         check_trained_lander(FliesAtRandom(), FliesAtRandom, seeds=range(10))
+
+
+class NeverFires(FliesLikeThePilot):
+    def get_action(self, observation):
+        return 0
+
+
+def test_an_agent_that_never_fires_fails_on_the_test_seeds():
+    for seeds in (range(20), range(5000, 5020)):
+        with pytest.raises(CheckFailed, match="needs a median of -100 or more"):
+            check_trained_lander(NeverFires(), NeverFires, seeds=seeds)
 
 
 def test_an_untrained_or_missing_agent_is_told_to_train():

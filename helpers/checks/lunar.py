@@ -35,9 +35,10 @@ SOLVED = 200  # LunarLander's official "solved" average score
 # The pilots are deterministic, so a correct answer's verdict never changes (failure rate 0).
 BETTER_THAN_RANDOM = -120
 POSITIVE = 0
-# The trained Q-learning agent's greedy average must reach this. Measured with
-# benchmarks/thresholds_12.py (the figures are there and next to the test in the lesson).
-TRAINED_TARGET = -120
+# The trained Q-learning agent's greedy MEDIAN game score must reach this (the median, as a few
+# games that fly off the screen can cost 500 each and swing an average of 20 games by 100).
+# Measured with benchmarks/thresholds_12.py (figures there and next to the test in the lesson).
+TRAINED_TARGET = -100
 # The agent's settings while its parts are checked (the trained agent uses the lesson's own).
 PART_SETTINGS = dict(learning_rate=0.5, discount=0.99, epsilon=1.0, epsilon_decay=0.9, epsilon_min=0.0)
 
@@ -99,8 +100,8 @@ def check_lander_agent(agent_class, state_of, *, seed: int = 0, exercise: str = 
 
 
 @judged
-def check_trained_lander(agent, agent_class, *, seeds=range(10), exercise: str = "Exercise 3") -> None:
-    """The trained ``agent`` plays one greedy game per seed; its average must reach the target.
+def check_trained_lander(agent, agent_class, *, seeds=range(20), exercise: str = "Exercise 3") -> None:
+    """The trained ``agent`` plays one greedy game per seed; its median score must reach -100.
 
     The judge makes and plays the games; the agent is asked only for its action (with epsilon 0).
     """

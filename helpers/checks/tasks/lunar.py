@@ -366,7 +366,7 @@ class LanderAgent(Task):
 # --------------------------------------------------------------------------------------------
 
 class TrainedLander(Task):
-    """Exercise 3: the agent trained in the notebook, playing greedily, averages ``target`` or more.
+    """Exercise 3: the agent trained in the notebook, playing greedily, has a median score of ``target`` or more.
 
     Params: ``seeds``, ``target``.
     """
@@ -411,14 +411,15 @@ class TrainedLander(Task):
 
         results = [play(choose, seed) for seed in seeds]
         scores = [score for score, _, _ in results]
-        mean = float(np.mean(scores))
+        median, mean = float(np.median(scores)), float(np.mean(scores))
         timed_out = sum(1 for _, _, ended in results if not ended)
-        if mean < target:
-            hover = (f" In {timed_out} of them it was still flying after 1000 steps." if timed_out else "")
-            raise Fail(f"Playing greedily, your trained agent averaged {mean:.1f} over {len(seeds)} games; it needs "
-                       f"{target:g} or more (a random pilot averages about -190).{hover} Train it with the "
-                       "lesson's settings (the training cell), and check that state_of uses the values that matter "
-                       "(the angle, the speeds, the height) with a few boxes each, and that train passes "
-                       "experience.terminated on to q_update.")
-        return (f"Playing greedily, your trained agent averaged {mean:.1f} over {len(seeds)} games (target "
-                f"{target:g}; a random pilot averages about -190).")
+        if median < target:
+            hover = f" In {timed_out} of them it was still flying after 1000 steps." if timed_out else ""
+            raise Fail(f"Playing greedily, your trained agent's median score over {len(seeds)} games was {median:.1f} "
+                       f"(half its games scored less, half more; the average was {mean:.1f}); it needs a median of "
+                       f"{target:g} or more (a random pilot's median is about -170, a lander that never fires about "
+                       f"-125).{hover} Train it with the lesson's settings (the training cell), and check that "
+                       "state_of uses the values that matter (the angle, the speeds, the height) with a few boxes "
+                       "each, and that train passes experience.terminated on to q_update.")
+        return (f"Playing greedily, your trained agent's median score over {len(seeds)} games was {median:.1f} "
+                f"(target {target:g}; the average was {mean:.1f}; a random pilot's median is about -170).")
