@@ -619,7 +619,8 @@ def main(argv=None) -> dict:
     parser.add_argument("--skip-grading", action="store_true", help="leave out part 4 (nbgrader; the slow part)")
     parser.add_argument("--skip-site-build", action="store_true", help="measure the site only if already built")
     parser.add_argument("--repeats", type=int, default=7, help="interleaved repeats of each timing (default 7)")
-    parser.add_argument("--hand-ins", type=int, default=3, help="hand-ins graded per lesson (default 3)")
+    parser.add_argument("--hand-ins", type=int, default=2,
+                        help="hand-ins graded per lesson, in one nbgrader call (default 2; its start-up is counted)")
     parser.add_argument("--class-lesson", default="03-cartpole-logic", help="the lesson the class of 30 hands in")
     parser.add_argument("--class-size", type=int, default=30)
     parser.add_argument("--venv", help="a fresh student venv to measure (default: the README's figures)")
