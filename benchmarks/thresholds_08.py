@@ -1,98 +1,145 @@
 """Lesson 08 (Mountain Car with Q-learning): how reliably the reference agent reaches the flag.
 
 For each agent seed, the reference MountainCarAgent trains the way the lesson's training cell does
-(50 games at a time until it reaches the flag in all 20 practice games, seeds 100-119, at most 800
-games), then plays greedily on the visible test seeds (0-9), the hidden ones (4000-4009) and fresh
-ones (9000 on). The test needs 9 of 10 on each set. Then the wrong answers that train: a table read
-with position and velocity swapped in get_action only, and an update that looks ahead from the flag.
+(50 games at a time until it reaches the flag in all 20 practice games, seeds 100-119; after 800
+games without passing, a new agent with the seed + 1000, then + 2000), then plays the judge's
+greedy games (the table's best action, ties to the first) on the visible test seeds (0-9), the
+hidden ones (4000-4009) and fresh ones (9000 on), counted against the test's bar and one game
+lower. Then the wrong answers the issue names, through the real checkers: a Q update that looks
+ahead from the flag, and a table read at the wrong box (position and velocity swapped).
 
-    python benchmarks/grading_thresholds.py --lesson 08 --seeds 20 --games 100
+    python benchmarks/grading_thresholds.py --lesson 08 --seeds 100
 
-Measured on 2026-12-16, 2 cores shared with several other test runs (load average 12 to 14):
+Measured on 2026-12-19, 2 cores shared with other runs (load average 3 to 7), when the test
+needed 9 of 10 (it now needs 8; the columns are then 8 and 7):
 
-    seed games train s  visible  hidden  fresh: reached fresh mean  fresh 10-blocks >= 9
-       0   150   117.5    10/10   10/10       100/100     -187.8             10/10
-       1   300   331.7    10/10   10/10       100/100     -145.6             10/10
-       2   250   204.3    10/10   10/10       100/100     -129.1             10/10
-       3   400   225.5    10/10   10/10       100/100     -138.7             10/10
-       4   150    50.8    10/10    9/10        92/100     -141.7              8/10
-       5   200    56.1    10/10   10/10       100/100     -126.1             10/10
-       6    50    15.3    10/10    9/10        99/100     -145.6             10/10
-       7   300   116.1    10/10   10/10       100/100     -124.3             10/10
-       8   250    40.4    10/10   10/10       100/100     -132.6             10/10
-       9   300    77.1    10/10   10/10       100/100     -132.2             10/10
+    training: median 250 games (3.8 s), at most 2400 games (23.1 s); 7 of 100 started again with
+      a new agent, 1 twice
+    fresh average score over the 100 agents: -151.3 (seed 0, the notebook's agent: -187.8)
+    needing 9 of 10: fails the visible test for 1 of 100 agent seeds, the hidden test for 0 of
+      100; blocks of 10 fresh games missed: 13 of 1000 (1.3%)
+    needing 8 of 10: 0 of 100, 0 of 100; blocks missed: 3 of 1000 (0.3%)
+    looks ahead from the flag: drives (10 of 10 hidden) but fails check_car_update
+    reads the table at the wrong box: fails check_trained_agent (1514 of 1990 moves not its
+      table's best)
 
-Fresh average over the 10 agents: -140.4 (the goal was -150 or better; seed 0, the notebook's own
-agent, reaches -187.8). Training time depends mostly on the load: the solution notebook's training
-cell (seed 0, 150 games) took 33 s in a run beside two other processes.
+Before the new agent was made for a stuck one (one agent, at most 800 games, then 1600): 6 to 8
+agents in 100 never passed the practice exam, 3 of them reaching only 30 to 60% of fresh games;
+with 9 needed, 5 of 100 failed the visible test, 3 the hidden one, 43 of 1000 blocks (4.3%).
 """
 
 from __future__ import annotations
 
+import contextlib
+import io
 import time
 
 import numpy as np
 
 import helpers
-from helpers.checks.mountaincar_q import NEEDED
+from helpers.checks import CheckFailed
+from helpers.checks.mountaincar_q import NEEDED, check_car_update, check_trained_agent
+from helpers.checks.tasks.mountaincar_q import play, row_of
 
 from solutions import reference_answers
 
 LESSON = "08-mountain-car-q-learning"
-PRACTICE, ROUND, ROUNDS = range(100, 120), 50, 16
+PRACTICE, ROUND, ROUNDS, ATTEMPTS = range(100, 120), 50, 16, 3
 
 
-def train_like_the_lesson(agent, env) -> int:
-    """The training cell's loop; returns the number of games played."""
+def train_like_the_lesson(agent_class, seed, env):
+    """The training cell's loop: an agent with ``seed``, and a new one (seed + 1000, + 2000) if it is
+    stuck after ROUNDS rounds. Returns the last agent and the number of games played in all."""
     games = 0
-    for training_round in range(1, ROUNDS + 1):
-        helpers.train(env, agent, games=ROUND, seed=training_round, progress=False)
-        games += ROUND
-        with helpers.greedy(agent):
-            if np.all(helpers.evaluate(env, agent, seeds=PRACTICE) > -200):
-                break
-    return games
+    for attempt in range(ATTEMPTS):
+        agent = agent_class(seed=seed + 1000 * attempt)
+        for training_round in range(1, ROUNDS + 1):
+            helpers.train(env, agent, games=ROUND, seed=training_round, progress=False)
+            games += ROUND
+            with helpers.greedy(agent):
+                passed = bool(np.all(helpers.evaluate(env, agent, seeds=PRACTICE) > -200))
+            if passed:
+                return agent, games
+    return agent, games
 
 
-def reached(env, agent, seeds) -> np.ndarray:
-    with helpers.greedy(agent):
-        return helpers.evaluate(env, agent, seeds=seeds)
+def reached(agent, seeds) -> tuple[np.ndarray, np.ndarray]:
+    """The judge's greedy games (check_trained_agent): the table's best action, ties to the first.
+
+    Returns (reached the flag, score) for each seed.
+    """
+    q, boxes, actions = np.asarray(agent.q, dtype=float), agent.boxes, agent.actions
+    games = [play(lambda observation: actions[int(np.argmax(q[row_of(observation, boxes)]))], seed) for seed in seeds]
+    return np.array([flag for flag, _, _ in games]), np.array([-steps for _, steps, _ in games], dtype=float)
+
+
+def judged(agent, agent_class, seeds) -> str:
+    """What the real checker says about this agent on these seeds."""
+    try:
+        with contextlib.redirect_stdout(io.StringIO()) as said:
+            check_trained_agent(agent, agent_class, seeds=seeds)
+        return "passes: " + said.getvalue().strip()
+    except CheckFailed as error:
+        return f"fails: {error}"
 
 
 def measure(seeds: int = 10, games: int = 100, first_seed: int = 0) -> None:
     answers = reference_answers(LESSON)
-    agent_class, q_update = answers["MountainCarAgent"], answers["q_update"]
+    agent_class = answers["MountainCarAgent"]
     env = helpers.make("MountainCar-v0")
     sets = {"visible 0-9": range(10), "hidden 4000-4009": range(4000, 4010),
             f"fresh 9000+{games}": range(9000, 9000 + games)}
-    print(f"Lesson 08: reference MountainCarAgent, agent seeds {first_seed}-{first_seed + seeds - 1}; "
-          f"a test passes with {NEEDED} of 10 reaching the flag")
+    limits = (NEEDED, NEEDED - 1)  # the test's bar, and one game lower for comparison
+    print(f"Lesson 08: reference MountainCarAgent, agent seeds {first_seed}-{first_seed + seeds - 1}, trained as the "
+          f"lesson's cell does ({ROUND * ROUNDS} games at most, then a new agent, {ATTEMPTS} agents at most); games played as the judge plays them; a test "
+          f"passes with {NEEDED} of 10 reaching the flag")
     print(f"{'seed':>4} {'games':>5} {'train s':>7} {'visible':>8} {'hidden':>7} {'fresh: reached':>15} "
-          f"{'fresh mean':>10} {'fresh 10-blocks >= 9':>21}")
-    failures = {"visible": 0, "hidden": 0}
-    means, missed_blocks, all_blocks = [], 0, 0
+          f"{'fresh mean':>10} " + " ".join(f"{f'blocks >= {n}':>11}" for n in limits))
+    failures = {(name, n): 0 for name in ("visible", "hidden") for n in limits}
+    missed_blocks, all_blocks = dict.fromkeys(limits, 0), 0
+    means, trained, times = [], [], []
     for seed in range(first_seed, first_seed + seeds):
-        agent = agent_class(seed=seed)
         started = time.perf_counter()
-        played = train_like_the_lesson(agent, env)
-        seconds = time.perf_counter() - started
-        scores = {name: reached(env, agent, s) for name, s in sets.items()}
-        visible, hidden, fresh = (int(np.sum(v > -200)) for v in scores.values())
-        blocks = [int(np.sum(scores[f"fresh 9000+{games}"][i:i + 10] > -200)) >= NEEDED for i in range(0, games, 10)]
-        failures["visible"] += visible < NEEDED
-        failures["hidden"] += hidden < NEEDED
-        missed_blocks += len(blocks) - sum(blocks)
+        agent, played = train_like_the_lesson(agent_class, seed, env)
+        times.append(time.perf_counter() - started)
+        trained.append(played)
+        results = {name: reached(agent, s) for name, s in sets.items()}
+        visible, hidden, fresh = (int(np.sum(flags)) for flags, _ in results.values())
+        fresh_flags, fresh_scores = results[f"fresh 9000+{games}"]
+        blocks = [int(np.sum(fresh_flags[i:i + 10])) for i in range(0, games, 10)]
+        for n in limits:
+            failures["visible", n] += visible < n
+            failures["hidden", n] += hidden < n
+            missed_blocks[n] += sum(b < n for b in blocks)
         all_blocks += len(blocks)
-        means.append(float(np.mean(scores[f"fresh 9000+{games}"])))
-        print(f"{seed:4d} {played:5d} {seconds:7.1f} {visible:5d}/10 {hidden:4d}/10 {fresh:9d}/{games} "
-              f"{means[-1]:10.1f} {sum(blocks):14d}/{len(blocks)}", flush=True)
-    print(f"agent seeds failing the visible test: {failures['visible']} of {seeds}, the hidden test: "
-          f"{failures['hidden']} of {seeds}; fresh average score over the agents {np.mean(means):.1f}")
-    print(f"blocks of 10 fresh games with fewer than {NEEDED} flags (a correct answer failing a test like the "
-          f"hidden one): {missed_blocks} of {all_blocks} ({missed_blocks / max(all_blocks, 1):.1%})")
+        means.append(float(np.mean(fresh_scores)))
+        print(f"{seed:4d} {played:5d} {times[-1]:7.1f} {visible:5d}/10 {hidden:4d}/10 {fresh:9d}/{games} "
+              f"{means[-1]:10.1f} " + " ".join(f"{sum(b >= n for b in blocks):8d}/{len(blocks)}" for n in limits),
+              flush=True)
+    print(f"training: median {np.median(trained):.0f} games ({np.median(times):.1f} s), at most {max(trained)} games "
+          f"({max(times):.1f} s); {sum(g > ROUND * ROUNDS for g in trained)} of {seeds} started again with a new "
+          f"agent, {sum(g > 2 * ROUND * ROUNDS for g in trained)} twice")
+    print(f"fresh average score over the {seeds} agents: {np.mean(means):.1f}")
+    for n in limits:
+        print(f"needing {n} of 10: a correct answer fails the visible test for {failures['visible', n]} of {seeds} "
+              f"agent seeds, the hidden test for {failures['hidden', n]} of {seeds}; blocks of 10 fresh games "
+              f"missed: {missed_blocks[n]} of {all_blocks} ({missed_blocks[n] / max(all_blocks, 1):.1%})")
+
+    # The wrong answers the issue names, through the real checkers.
+    wrong = {}
+
+    # A Q update that looks ahead from a terminal state (the flag): driving does not catch it (the
+    # flag's row stays at 0, which only looks optimistic); the update check does.
+    class LooksAheadAtTheFlag(agent_class):
+        def train(self, experience):
+            super().train(experience._replace(terminated=False))
+
+    def looks_ahead(q, experience, learning_rate, discount):
+        state, action, next_state, reward, terminated = experience
+        q[state, action] += learning_rate * (reward + discount * np.max(q[next_state]) - q[state, action])
 
     # A table indexed by the wrong box: train writes the right rows, get_action reads the row with
-    # position and velocity swapped. It trains as long as the lesson's loop allows, then drives.
+    # position and velocity swapped.
     to_box, low, high, epsilon_greedy = (answers[name] for name in ("to_box", "LOW", "HIGH", "epsilon_greedy"))
 
     class ReadsTheWrongBox(agent_class):
@@ -102,23 +149,20 @@ def measure(seeds: int = 10, games: int = 100, first_seed: int = 0) -> None:
             row = velocity_box * self.boxes + position_box  # should be position_box * boxes + velocity_box
             return self.actions[epsilon_greedy(self.q[row], self.epsilon, self.rng)]
 
-    wrong_box = ReadsTheWrongBox(seed=first_seed)
-    played = train_like_the_lesson(wrong_box, env)
-    print(f"reads the table at the wrong box (agent seed {first_seed}, {played} games): visible "
-          f"{int(np.sum(reached(env, wrong_box, range(10)) > -200))}/10, hidden "
-          f"{int(np.sum(reached(env, wrong_box, range(4000, 4010)) > -200))}/10 (fails the test: it needs {NEEDED})")
-
-    # A wrong answer that still learns: an update that looks ahead from the flag. Driving does not
-    # catch it (the flag's row stays at 0, which only looks optimistic); the update check does.
-    class LooksAheadAtTheFlag(agent_class):
-        def train(self, experience):
-            super().train(experience._replace(terminated=False))
-
-    wrong = LooksAheadAtTheFlag(seed=first_seed)
-    played = train_like_the_lesson(wrong, env)
-    print(f"looks ahead from the flag (agent seed {first_seed}, {played} games): visible "
-          f"{int(np.sum(reached(env, wrong, range(10)) > -200))}/10, hidden "
-          f"{int(np.sum(reached(env, wrong, range(4000, 4010)) > -200))}/10 (caught by check_car_update instead)")
+    for name, wrong_class in (("looks ahead from the flag", LooksAheadAtTheFlag),
+                              ("reads the table at the wrong box", ReadsTheWrongBox)):
+        agent, played = train_like_the_lesson(wrong_class, first_seed, env)
+        wrong[name] = (played, judged(agent, wrong_class, range(4000, 4010)))
+    try:
+        with contextlib.redirect_stdout(io.StringIO()):
+            check_car_update(looks_ahead, seed=2718, cases=30)
+        update = "passes (not caught!)"
+    except CheckFailed as error:
+        update = f"fails: {error}"
+    print("\nWrong answers (agent seed {}), the hidden test of the trained agent:".format(first_seed))
+    for name, (played, verdict) in wrong.items():
+        print(f"  {name} ({played} games): {verdict}")
+    print(f"  looks ahead from the flag, check_car_update (hidden cases): {update}")
 
 
 if __name__ == "__main__":
