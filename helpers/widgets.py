@@ -182,7 +182,9 @@ class Explorer:
         pictures = [self.image, self.table_image] if self.grid or picture else [self.image]
         if picture and not self.grid:  # nothing to show before the first run
             self.table_image.layout = widgets.Layout(width="560px", display="none")
-        self.widget = widgets.VBox([*rows, self.button, self.status, widgets.HBox(pictures)])
+        # side by side where there is room, else the second picture goes under the first
+        self.widget = widgets.VBox([*rows, self.button, self.status,
+                                    widgets.HBox(pictures, layout=widgets.Layout(flex_flow="row wrap"))])
         # Pictures from the start: an empty Image widget shows as a broken picture.
         self._draw(self.sliders["games"].value, title="The learning curve appears here when you press Train")
         self._draw_table(None)

@@ -165,6 +165,13 @@ EMPTY_WIDGET_IMAGES_JS = """
   .filter(img => getComputedStyle(img).display !== 'none' && img.offsetParent !== null)
   .filter(img => !(img.complete && img.naturalWidth > 0)).length
 """
+# widget pictures that stick out past the right edge of their output area (cut off on the screen)
+CUT_WIDGET_IMAGES_JS = """
+() => Array.from(document.querySelectorAll('.jp-OutputArea-output .jupyter-widgets img'))
+  .filter(img => img.offsetWidth > 0)
+  .filter(img => img.getBoundingClientRect().right > img.closest('.jp-OutputArea-output').getBoundingClientRect().right + 1)
+  .map(img => Math.round(img.getBoundingClientRect().width) + ' px wide').join(', ')
+"""
 PROMPTS_JS = "() => Array.from(document.querySelectorAll('.jp-Notebook .jp-CodeCell .jp-InputPrompt')).map(p => p.textContent.trim())"
 OUTPUTS_JS = """
 () => Array.from(document.querySelectorAll('.jp-Notebook .jp-OutputArea-output')).map(o => ({
@@ -439,6 +446,8 @@ def test_lesson_in_jupyterlab(name, lab, browser):
                                                  "els => els.filter(e => e.offsetWidth > 0).map(e => e.src).join()")
                 assert after != before, f"{name}: pressing Train changed no picture"
                 assert tab.evaluate(EMPTY_WIDGET_IMAGES_JS) == 0, f"{name}: a picture did not load after training"
+                cut = tab.evaluate(CUT_WIDGET_IMAGES_JS)
+                assert not cut, f"{name}: a widget picture is cut off at the right edge ({cut})"
                 screenshot(tab, status.first, f"{name}-4-widget-after-pressing-train")
 
         undecoded = tab.evaluate(UNDECODED_IMAGES_JS)
