@@ -13,7 +13,7 @@ import math
 import numpy as np
 
 from helpers.checks.tasks import Fail, NotDone, StudentError, Task
-from helpers.checks.tasks.cartpole import _action_problem, _game
+from helpers.checks.tasks.cartpole import _action_problem, _checked, play_side_by_side
 
 SOLVED = 475
 BETTER_THAN_LEANING = 150
@@ -300,15 +300,17 @@ class _Network:
         self.student, self.exercise = student, exercise
 
     def act(self, state) -> int:
+        return self.act_many([(0, state)])[0]
+
+    def act_many(self, asked) -> list[int]:
+        """The actions for ``[(game number, state), ...]``, asked in one round trip."""
         try:
-            action = self.student.call("policy", np.asarray(state, dtype=np.float32), label="choose_action")
+            actions = self.student.call_many([("policy", (np.asarray(state, dtype=np.float32),)) for _, state in asked],
+                                             label="choose_action")
         except NotDone:
             raise Fail(f"{self.exercise} isn't done yet: its cell still says `raise NotImplementedError()`. "
                        "Replace that line with your code, run the cell, then run this test again.") from None
-        problem = _action_problem(action)
-        if problem is not None:
-            raise Fail(f"Your network chose an action CartPole does not accept: {problem}")
-        return action
+        return [_checked(action, "Your network") for action in actions]
 
 
 def _ignored_inputs(student) -> list[str]:
@@ -387,7 +389,6 @@ class _Average(Task):
 
     def run(self, student):
         network = _Network(student, self.exercise)
-        env = _game()
         seeds = [int(s) for s in self.params.get("seeds", range(10))]
         if not seeds:
             raise Fail("This check needs at least one seed.")
@@ -395,16 +396,7 @@ class _Average(Task):
         if changes == 0 and choices > 1:
             raise Fail(BLIND_MESSAGE.format(states=PROBE_STATES, low=min(PROBE_SPEEDS), high=max(PROBE_SPEEDS),
                                             cause=BLIND_CAUSES[_zero_column(student, 3)]))
-        scores = []
-        for seed in seeds:
-            state, _ = env.reset(seed=seed)
-            total = 0.0
-            while True:
-                state, reward, terminated, truncated, _ = env.step(network.act(state))
-                total += float(reward)
-                if terminated or truncated:
-                    break
-            scores.append(total)
+        scores = play_side_by_side(network.act_many, seeds)
         facts = dict(mean=sum(scores) / len(scores), games=len(scores), worst=min(scores), best=max(scores),
                      target=self.target_value())
         if facts["mean"] < facts["target"]:
