@@ -12,7 +12,10 @@ from a terminal state, and a table indexed by the wrong box (next_state's row).
 
     python benchmarks/grading_thresholds.py --lesson 12 --seeds 100 --games 20
 
-The figures measured for the lesson are in helpers/checks/lunar.py and in the lesson's notes.
+The figures measured for the lesson are in helpers/checks/lunar.py (next to the tiers and to
+TRAINED_TARGET) and in the lesson's marking notes. Measured on 2026-12-19 (load 3 to 6), agent seeds
+0-36 of the 100 planned; the wrong Q-learning answers were not flown (the machine was too loaded):
+the tests catch them by their exact cases (tests/test_checks_lunar.py).
 """
 
 from __future__ import annotations

@@ -37,7 +37,16 @@ BETTER_THAN_RANDOM = -120
 POSITIVE = 0
 # The trained Q-learning agent's greedy MEDIAN game score must reach this (the median, as a few
 # games that fly off the screen can cost 500 each and swing an average of 20 games by 100).
-# Measured with benchmarks/thresholds_12.py (figures there and next to the test in the lesson).
+# Measured with benchmarks/thresholds_12.py on 2026-12-19 (2 shared cores, load 3 to 6): the reference
+# LanderAgent (162 rows), trained as the lesson's cell trains it (200 games, 17 to 78 s a seed), agent
+# seeds 0-36 (37 seeds; the machine was too loaded for the 100 planned), medians of 20 greedy games:
+#   visible 0-19:      mean -2.3, 5th percentile -72.6, lowest -106.9, below -100 for 1 of 37 seeds
+#   hidden 5000-5019:  mean  0.5, 5th percentile -95.2, lowest -200.9, below -100 for 2 of 37 seeds
+#   fresh (20 a seed): mean -5.5, 5th percentile -92.1, lowest -111.2, below -100 for 1 of 37 seeds
+# A correct answer fails the visible or the hidden test for 2 of 37 agent seeds (30 and 31): about 5
+# in 100. The notebook's own agent (seed 0) has medians 130.0 and 59.5. Wrong flyers on the same
+# seeds: a random pilot's median -217 (0-19) and -132 (5000-5019); never firing -134.5 and -111.5.
+# (An average of -120 would fail 4 of the 37 seeds: a few flights off the screen cost 500 each.)
 TRAINED_TARGET = -100
 # The agent's settings while its parts are checked (the trained agent uses the lesson's own).
 PART_SETTINGS = dict(learning_rate=0.5, discount=0.99, epsilon=1.0, epsilon_decay=0.9, epsilon_min=0.0)
