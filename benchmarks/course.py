@@ -281,7 +281,10 @@ def tictactoe_rates(agent, seeds) -> dict:
         "games": len(outcomes)}
 
 
-def learning(agents: list[dict], seeds, games_override: int | None) -> dict:
+AGENT_SEEDS = 5  # learning agents trained per lesson agent; the fresh seeds are shared out among them
+
+
+def learning(agents: list[dict], seeds, games_override: int | None, agent_seeds: int = AGENT_SEEDS) -> dict:
     rows = []
     for entry in agents:
         if "cls" not in entry:
@@ -291,14 +294,17 @@ def learning(agents: list[dict], seeds, games_override: int | None) -> dict:
         if entry["learns"]:
             games = games_override or entry["games"] or 500
             scores, seconds = [], []
-            for seed in seeds:  # one agent per seed, trained at the lesson's defaults, then played greedily
-                agent = build_agent(entry["cls"], env, seed)
+            trained = max(1, min(agent_seeds, len(seeds)))
+            # a few agents, trained at the lesson's defaults (training is the slow part: 100 agents of
+            # lessons 10-12 would take most of an hour); each plays its share of the fresh seeds greedily
+            for number, share in enumerate(np.array_split(np.asarray(seeds), trained)):
+                agent = build_agent(entry["cls"], env, number)
                 started = time.perf_counter()
-                helpers.train(env, agent, games, seed=seed, progress=False)
+                helpers.train(env, agent, games, seed=number, progress=False)
                 seconds.append(time.perf_counter() - started)
                 with helpers.greedy(agent) if hasattr(agent, "epsilon") else contextlib.nullcontext():
-                    scores.append(helpers.run_episode(env, agent, seed=seed).total_reward)
-            row |= {"training_games": games, "train_seconds_median": median(seconds), "agent_seeds": len(seeds)}
+                    scores += [helpers.run_episode(env, agent, seed=int(seed)).total_reward for seed in share]
+            row |= {"training_games": games, "train_seconds_median": median(seconds), "agent_seeds": trained}
         else:
             scores = helpers.evaluate(env, build_agent(entry["cls"], env, 0), seeds)
         row |= spread(scores)
@@ -556,7 +562,8 @@ def table(report: dict) -> str:
         lines.append(f"  {r['lesson']} {r['agent']} on {r['game']}: {s['reference agent']:.0f} steps/s, "
                      f"{r['ratio']:.2f} of a bare loop ({s['gymnasium loop']:.0f})")
     le = report["learning"]
-    lines += ["", f"2. Learning: seeds {le['seeds']} (never used for tuning or grading); train s: median per agent",
+    lines += ["", f"2. Learning: seeds {le['seeds']} (never used for tuning or grading); a learning agent: "
+              f"{AGENT_SEEDS} agents trained, each playing its share of the seeds; train s: median per agent",
               f"{'lesson / agent':33s}{'game':32s}{'mean':>8s}{'std':>7s}{'min':>7s}{'max':>7s}{'random':>8s}"
               f"{'threshold':>10s}{'games':>6s}{'train s':>8s}"]
     for r in le["agents"]:
