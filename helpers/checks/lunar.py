@@ -43,8 +43,10 @@ POSITIVE = 0
 #   visible 0-19:      mean -2.3, 5th percentile -72.6, lowest -106.9, below -100 for 1 of 37 seeds
 #   hidden 5000-5019:  mean  0.5, 5th percentile -95.2, lowest -200.9, below -100 for 2 of 37 seeds
 #   fresh (20 a seed): mean -5.5, 5th percentile -92.1, lowest -111.2, below -100 for 1 of 37 seeds
-# A correct answer fails the visible or the hidden test for 2 of 37 agent seeds (30 and 31): about 5
-# in 100. The notebook's own agent (seed 0) has medians 130.0 and 59.5. Wrong flyers on the same
+# A correct answer fails the visible or the hidden test for 2 of 37 agent seeds (30 and 31). Seeds
+# 37-79, measured after (load 3): 4 of 43 more fail (65, 67, 78, 79; seed 65 never learns: medians
+# near -247), so 6 of 80 in all, about 7 in 100: too many for a graded test; the training needs a
+# practice exam (as lesson 08's has) before this threshold can be trusted. The notebook's own agent (seed 0) has medians 130.0 and 59.5. Wrong flyers on the same
 # seeds: a random pilot's median -217 (0-19) and -132 (5000-5019); never firing -134.5 and -111.5.
 # (An average of -120 would fail 4 of the 37 seeds: a few flights off the screen cost 500 each.)
 TRAINED_TARGET = -100
