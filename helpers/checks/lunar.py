@@ -18,9 +18,8 @@ from __future__ import annotations
 import numpy as np
 
 from helpers.checks.judge import judged, run_check
-from helpers.checks.mountaincar_q import _table, agent_adapters
+from helpers.checks.mountaincar_q import _table, agent_adapters, greedy_actor
 from helpers.checks.qlearning import _value, q_update_adapter
-from helpers.episodes import greedy
 
 ENV_ID = "LunarLander-v3"
 SOLVED = 200  # LunarLander's official "solved" average score
@@ -124,12 +123,5 @@ def check_trained_lander(agent, agent_class, *, seeds=range(20), exercise: str =
         return {"is_instance": isinstance(agent_class, type) and isinstance(agent, agent_class),
                 "table": _table(agent), "epsilon": _value(getattr(agent, "epsilon", None))}
 
-    def act(observation):
-        observation = np.asarray(observation, dtype=np.float32)
-        if hasattr(agent, "epsilon"):
-            with greedy(agent):
-                return _value(agent.get_action(observation))
-        return _value(agent.get_action(observation))
-
     run_check("lunar.TrainedLander", {"seeds": [int(s) for s in seeds], "target": TRAINED_TARGET},
-              {"info": info, "act": act}, exercise)
+              {"info": info, "act": greedy_actor(agent)}, exercise)

@@ -98,6 +98,19 @@ def agent_adapters(agent_class) -> dict:
     return {"agent_class": agent_class, "table": _table, "train": train_step, "act": act}
 
 
+def greedy_actor(agent):
+    """``act(observation)``: the trained agent's action at epsilon 0, as a plain number."""
+
+    def act(observation):
+        observation = np.asarray(observation, dtype=np.float32)
+        if hasattr(agent, "epsilon"):
+            with greedy(agent):
+                return _value(agent.get_action(observation))
+        return _value(agent.get_action(observation))
+
+    return act
+
+
 @judged
 def check_car_agent(agent_class, *, seed: int = 0, exercise: str = "Exercise 4") -> None:
     """Take a Mountain Car Q-learning agent class apart: its table, train, get_action, epsilon, seed."""
@@ -122,11 +135,7 @@ def check_trained_agent(agent, agent_class, *, seeds=range(10), exercise: str = 
                 "actions": [_value(a) for a in actions] if isinstance(actions, (tuple, list)) else _plain(actions),
                 "epsilon": _value(getattr(agent, "epsilon", None))}
 
-    def act(observation):
-        if hasattr(agent, "epsilon"):
-            with greedy(agent):
-                return _value(agent.get_action(np.asarray(observation, dtype=np.float32)))
-        return _value(agent.get_action(np.asarray(observation, dtype=np.float32)))
+    act = greedy_actor(agent)
 
     def act_many(observations):
         return [act(observation) for observation in np.asarray(observations, dtype=np.float32)]
