@@ -5,6 +5,7 @@ tests/test_term.py.
 """
 
 import doctest
+import itertools
 import os
 import subprocess
 import sys
@@ -289,3 +290,49 @@ def test_a_sandboxed_kernel_manager_talks_over_sockets_in_its_own_folder(tmp_pat
         assert km.ip.startswith(folder) and "--bind" in executor._sandbox.command()
         assert folder in executor._sandbox.command()
     assert not os.path.exists(folder)  # removed with the sandbox
+
+
+class _KernelClient:
+    """Answers the guard's question, after messages jupyter_client would refuse or that belong to others."""
+
+    def __init__(self, replies):
+        self.replies = iter(replies)
+        self.sent = []
+
+    def execute(self, code, **kwargs):
+        self.sent.append(kwargs["user_expressions"]["r"])
+        return "asked"
+
+    def is_alive(self):
+        return True
+
+    @property
+    def shell_channel(self):
+        return self
+
+    def get_msg(self, timeout):
+        reply = next(self.replies)
+        if isinstance(reply, Exception):
+            raise reply
+        return reply
+
+
+def _guard_reply(msg_id, value):
+    return {"parent_header": {"msg_id": msg_id},
+            "content": {"user_expressions": {"r": {"status": "ok", "data": {"text/plain": repr(value)}}}}}
+
+
+def test_the_guard_call_skips_a_message_whose_signature_is_wrong():
+    execute = autograde.GuardedExecute()
+    execute._student = "a student"
+    execute.kc = _KernelClient([ValueError("Invalid Signature: b'0f'"), _guard_reply("someone else", '{"x": 2}'),
+                                _guard_reply("asked", '{"x": 1}')])
+    assert execute._kernel_call("__grading_guard__('n')") == {"x": 1}
+    assert next(execute.kc.replies, None) is None
+
+
+def test_a_guard_that_never_answers_with_a_good_signature_counts_as_gone():
+    execute = autograde.GuardedExecute(guard_timeout=1)
+    execute._student = "a student"
+    execute.kc = _KernelClient(itertools.repeat(ValueError("Invalid Signature: b'0f'")))
+    assert execute._kernel_call("__grading_guard__('n')") is None

@@ -444,6 +444,8 @@ class ScanStudentCode(NbGraderPreprocessor):
 
 # -- running the notebook ----------------------------------------------------------------------------
 
+# how jupyter_client.session.Session.deserialize begins the errors for a message it cannot check
+_UNSIGNED_MESSAGE = ("Invalid Signature", "Duplicate Signature", "Unsigned Message")
 _CODE_FILE = re.compile(r".*\.(py|pyc|pyo|pyd|so|pth|dylib|dll)$", re.IGNORECASE)
 
 
@@ -813,6 +815,9 @@ class GuardedExecute(Execute):
                 if not await ensure_async(self.kc.is_alive()):
                     raise DeadKernelError("Kernel died") from None
                 continue
+            except ValueError as error:  # jupyter_client found its signature wrong: not the guard's answer
+                self.log.warning("%s: skipped a message from the kernel: %s", self._student, error)
+                continue
             if msg["parent_header"].get("msg_id") != msg_id:
                 continue
             result = msg["content"].get("user_expressions", {}).get("r", {})
@@ -1118,6 +1123,15 @@ class GuardedExecute(Execute):
                     message = dead_kernel_message()
                 self.log.warning("%s: %s %s", self._student, label, died)
                 cell.outputs = list(cell.get("outputs", [])) + [_error("DeadKernelError", message)]
+            except ValueError as error:
+                if not str(error).startswith(_UNSIGNED_MESSAGE):
+                    raise
+                # jupyter_client refused a message from the kernel: nothing it says can be trusted now
+                add_note(nb, "tests-tampered", "the kernel sent a message whose signature was wrong", cell=label)
+                stopped = "the kernel sent a message the grader could not check"
+                cell.outputs = list(cell.get("outputs", [])) + [
+                    _error("TestsTampered", f"This cell does not count: {stopped}.")]
+                continue
             except CellTimeoutError:
                 died = f"ran longer than {limit} s and the kernel would not stop"
                 add_note(nb, "timed-out", died, cell=label)
