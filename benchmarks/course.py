@@ -19,9 +19,11 @@ measured in the same run. Lessons are found in ``solutions/``, so a new lesson j
 from __future__ import annotations
 
 import argparse
+import ast
 import base64
 import contextlib
 import datetime
+import importlib
 import inspect
 import io
 import itertools
@@ -90,12 +92,25 @@ def lesson_env(lesson: str, namespace: dict) -> gym.Env | None:
 
 
 def default_games(lesson: str) -> int | None:
-    """How many games the lesson trains its agent for (its first ``helpers.train(..., games=N``)."""
+    """How many games the lesson trains its agent for: the ``games=`` of its first ``helpers.train``
+    call, a number or a name the lesson sets to a number (``GAMES = 8000``)."""
     nb = nbformat.read(REPO / "solutions" / lesson / f"{lesson}.ipynb", as_version=4)
+    trees = []
     for cell in nb.cells:
-        found = re.search(r"helpers\.train\([^)]*games=(\d+)", cell.source) if cell.cell_type == "code" else None
-        if found:
-            return int(found.group(1))
+        if cell.cell_type == "code":
+            with contextlib.suppress(SyntaxError):
+                trees.append(ast.parse(cell.source))
+    numbers = {target.id: node.value.value for tree in trees for node in ast.walk(tree)
+               if isinstance(node, ast.Assign) and isinstance(node.value, ast.Constant)
+               and isinstance(node.value.value, int) for target in node.targets if isinstance(target, ast.Name)}
+    for tree in trees:
+        for node in ast.walk(tree):
+            if isinstance(node, ast.Call) and ast.unparse(node.func) == "helpers.train":
+                for keyword in node.keywords:
+                    if keyword.arg == "games" and isinstance(keyword.value, ast.Constant):
+                        return int(keyword.value.value)
+                    if keyword.arg == "games" and isinstance(keyword.value, ast.Name):
+                        return numbers.get(keyword.value.id)
     return None
 
 
@@ -282,6 +297,21 @@ def tictactoe_rates(agent, seeds) -> dict:
 
 
 AGENT_SEEDS = 5  # learning agents trained per lesson agent; the fresh seeds are shared out among them
+# Lessons whose training cell is more than one helpers.train call (a practice exam, a new agent when
+# one fails it): the same loop is in their threshold script, and the benchmark trains with it.
+TRAINED_BY_THRESHOLD_SCRIPT = {"08-mountain-car-q-learning": "thresholds_08", "12-lunar-lander": "thresholds_12"}
+
+
+def lesson_trainer(lesson: str, games: int):
+    """``train(agent_class, env, seed) -> (agent, games played)``, as the lesson's training cell trains."""
+    if lesson in TRAINED_BY_THRESHOLD_SCRIPT:
+        return importlib.import_module(TRAINED_BY_THRESHOLD_SCRIPT[lesson]).train_like_the_lesson
+
+    def train(agent_class, env, seed):
+        agent = build_agent(agent_class, env, seed)
+        helpers.train(env, agent, games, seed=seed, progress=False)
+        return agent, games
+    return train
 
 
 def learning(agents: list[dict], seeds, games_override: int | None, agent_seeds: int = AGENT_SEEDS) -> dict:
@@ -293,18 +323,19 @@ def learning(agents: list[dict], seeds, games_override: int | None, agent_seeds:
         env, row = entry["env"], {"lesson": entry["lesson"], "agent": entry["agent"], "game": game_label(entry["env"])}
         if entry["learns"]:
             games = games_override or entry["games"] or 500
-            scores, seconds = [], []
+            train = lesson_trainer(entry["lesson"], games) if not games_override else lesson_trainer("", games)
+            scores, seconds, played = [], [], []
             trained = max(1, min(agent_seeds, len(seeds)))
             # a few agents, trained at the lesson's defaults (training is the slow part: 100 agents of
             # lessons 10-12 would take most of an hour); each plays its share of the fresh seeds greedily
             for number, share in enumerate(np.array_split(np.asarray(seeds), trained)):
-                agent = build_agent(entry["cls"], env, number)
                 started = time.perf_counter()
-                helpers.train(env, agent, games, seed=number, progress=False)
+                agent, games_played = train(entry["cls"], env, number)
                 seconds.append(time.perf_counter() - started)
+                played.append(games_played)
                 with helpers.greedy(agent) if hasattr(agent, "epsilon") else contextlib.nullcontext():
                     scores += [helpers.run_episode(env, agent, seed=int(seed)).total_reward for seed in share]
-            row |= {"training_games": games, "train_seconds_median": median(seconds), "agent_seeds": trained}
+            row |= {"training_games": median(played), "train_seconds_median": median(seconds), "agent_seeds": trained}
         else:
             scores = helpers.evaluate(env, build_agent(entry["cls"], env, 0), seeds)
         row |= spread(scores)

@@ -47,7 +47,7 @@ LESSON = "08-mountain-car-q-learning"
 PRACTICE, ROUND, ROUNDS, ATTEMPTS = range(100, 120), 50, 16, 3
 
 
-def train_like_the_lesson(agent_class, seed, env):
+def train_like_the_lesson(agent_class, env, seed: int):
     """The training cell's loop: an agent with ``seed``, and a new one (seed + 1000, + 2000) if it is
     stuck after ROUNDS rounds. Returns the last agent and the number of games played in all."""
     games = 0
@@ -100,7 +100,7 @@ def measure(seeds: int = 10, games: int = 100, first_seed: int = 0) -> None:
     means, trained, times = [], [], []
     for seed in range(first_seed, first_seed + seeds):
         started = time.perf_counter()
-        agent, played = train_like_the_lesson(agent_class, seed, env)
+        agent, played = train_like_the_lesson(agent_class, env, seed)
         times.append(time.perf_counter() - started)
         trained.append(played)
         results = {name: reached(agent, s) for name, s in sets.items()}
@@ -151,7 +151,7 @@ def measure(seeds: int = 10, games: int = 100, first_seed: int = 0) -> None:
 
     for name, wrong_class in (("looks ahead from the flag", LooksAheadAtTheFlag),
                               ("reads the table at the wrong box", ReadsTheWrongBox)):
-        agent, played = train_like_the_lesson(wrong_class, first_seed, env)
+        agent, played = train_like_the_lesson(wrong_class, env, first_seed)
         wrong[name] = (played, judged(agent, wrong_class, range(4000, 4010)))
     try:
         with contextlib.redirect_stdout(io.StringIO()):
