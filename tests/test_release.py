@@ -217,6 +217,20 @@ def test_graded_cells_have_stable_unique_ids_and_points(lesson):
 RUN_ALL_TAG = "raises-exception"  # JupyterLab's Run All (and nbclient) carry on past a cell with it
 
 
+def test_the_lessons_cell_limit_is_one_the_grader_gives(lesson):
+    """A lesson may only lower the grader's limit per cell (c.Execute.timeout): a higher one would
+    promise time that grading never gives."""
+    from traitlets.config.loader import PyFileConfigLoader
+
+    c = PyFileConfigLoader("nbgrader_config.py", path=str(REPO)).load_config()
+    notebook = nbformat.read(SOLUTIONS / lesson / f"{lesson}.ipynb", as_version=4)
+    limit = notebook.metadata.get("grading", {}).get("cell_timeout")
+    assert limit is None or limit <= c.Execute.timeout, (
+        f"{lesson} asks for {limit} s a cell, but the grader stops a cell after {c.Execute.timeout} s "
+        f"(c.Execute.timeout in nbgrader_config.py): lower the lesson's cell_timeout, or make its slowest "
+        f"cell faster")
+
+
 def test_exercise_and_test_cells_let_run_all_carry_on(lesson):
     """Untouched, exercise and test cells fail; with the tag, Run All still reaches the end."""
     missing = [
