@@ -154,3 +154,63 @@ def test_in_jupyter_a_failed_check_shows_its_block_and_no_traceback():
     assert "broken()" in ANSI.sub("", "\n".join(bug.traceback))
     with pytest.raises(CellExecutionError, match="pushed left"):
         run("from helpers.checks import check\ncheck(False, 'your agent pushed left')", allow_errors=False)
+
+
+@pytest.fixture
+def shell():
+    """A real IPython shell, as a notebook's kernel has one."""
+    from IPython.core.interactiveshell import InteractiveShell
+
+    instance = InteractiveShell.instance()
+    yield instance
+    InteractiveShell.clear_instance()
+
+
+def run_in(shell, source):
+    return shell.run_cell(source, store_history=True)  # as a kernel runs a cell: In[...] keeps it
+
+
+CHECK_CELL = "from helpers.checks import stale_answer_note\nnote = stale_answer_note()\nto_box, ROWS"
+
+
+def test_a_check_after_a_cell_with_a_syntax_error_says_it_tests_the_old_answer(shell):
+    run_in(shell, "def to_box(value):\n    return 0\nROWS = 162\n")
+    run_in(shell, "def to_box(value)\n    return 1\nROWS = 200\n")  # missing colon: nothing ran
+    run_in(shell, CHECK_CELL)
+    note = shell.user_ns["note"]
+    assert "stopped with SyntaxError (line 1)" in note and "`ROWS`, `to_box`" in note
+
+
+def test_only_the_names_after_the_error_are_old(shell):
+    run_in(shell, "ROWS = 1\ndef to_box(value):\n    return 0\n")
+    run_in(shell, "ROWS = 2\nboom\ndef to_box(value):\n    return 1\n")  # NameError on line 2
+    run_in(shell, CHECK_CELL)
+    note = shell.user_ns["note"]
+    assert "stopped with NameError" in note and "`to_box`" in note and "ROWS" not in note
+
+
+@pytest.mark.parametrize("before", [
+    "def to_box(value):\n    return 1\n",   # ran fine
+    "raise NotImplementedError()",          # an untouched stub cell defines nothing
+    "def other():\n    pass\nboom\n",       # failed, but defines nothing the check uses
+])
+def test_no_note_when_the_check_tests_the_latest_answer(shell, before):
+    run_in(shell, "def to_box(value):\n    return 0\nROWS = 162\n")
+    run_in(shell, before)
+    run_in(shell, CHECK_CELL)
+    assert shell.user_ns["note"] == ""
+
+
+def test_a_checker_adds_the_note_to_its_verdict(shell, capsys):
+    run_in(shell, "import helpers.checks as hc\n"
+                   "@hc.checker\ndef check_it(x, exercise='Exercise 1'):\n    hc.check(x == 1, 'x should be 1.')\n"
+                   "    hc.passed('x is 1.')\n")
+    run_in(shell, "x = 1")
+    run_in(shell, "x = 2 +")
+    run_in(shell, "check_it(x)")
+    out = capsys.readouterr().out
+    assert "x is 1." in out and "tested what `x` held from an earlier run" in out  # passed on the old x, and says so
+    run_in(shell, "x = 3")
+    run_in(shell, "x = 1 +")
+    failed = run_in(shell, "check_it(x)")
+    assert "tested what `x` held from an earlier run" in str(failed.error_in_exec)

@@ -2,6 +2,8 @@
 
 import numpy as np
 import pytest
+from gymnasium.envs.box2d import lunar_lander
+from gymnasium.envs.box2d.lunar_lander import heuristic
 
 from helpers.checks import CheckFailed
 from helpers.checks.lunar import (check_lander_agent, check_lander_update, check_pilot, check_pilot_positive,
@@ -225,6 +227,77 @@ def test_a_wrong_state_of_is_named(wrong_state_of, message):
 def test_the_agent_stub_is_friendly():
     with pytest.raises(CheckFailed, match="Exercise 3 isn't done yet"):
         check_lander_agent(stub, state_of)
+    with pytest.raises(CheckFailed, match="Exercise 3 isn't done yet"):
+        check_lander_agent(LanderAgent, state_of, stub, CHOSEN)
+
+
+def test_the_right_agent_passes_with_its_to_box_and_boxes(capsys):
+    check_lander_agent(LanderAgent, state_of, to_box, CHOSEN)
+    check_lander_agent(LanderAgent, state_of, to_box, CHOSEN, seed=12)
+    assert capsys.readouterr().out.count("✅") == 4  # to_box, then the agent, each time
+
+
+def adds_the_boxes(observation):  # row + box instead of row * boxes + box: most boxes share a row
+    row = 0
+    for index, low, high, boxes in CHOSEN:
+        row = row + to_box(observation[index], low, high, boxes)
+    return row
+
+
+def one_past_the_top(value, low, high, boxes):  # a value at high gets box `boxes`, one too many
+    return int((value - low) / (high - low) * boxes) if value < high else boxes
+
+
+def test_boxes_that_share_a_row_are_named():
+    class UsesIt(LanderAgent):
+        def get_action(self, observation):
+            return epsilon_greedy(self.q[adds_the_boxes(observation)], self.epsilon, self.rng)
+
+    with pytest.raises(CheckFailed, match=r"row = row \* boxes \+ box \(not row \+ box\)"):
+        check_lander_agent(UsesIt, adds_the_boxes, to_box, CHOSEN)
+
+
+def test_a_wrong_to_box_is_named_before_the_rows():
+    with pytest.raises(CheckFailed, match="to_box") as failure:
+        check_lander_agent(LanderAgent, state_of, one_past_the_top, CHOSEN)
+    assert "ROWS" not in str(failure.value)
+
+
+@pytest.mark.parametrize("chosen, message", [
+    ([(9, 0.0, 1.0, 2)], "index 9, but the state has 8 values"),
+    ([(1, 1.0, 0.0, 2)], "low must be below high"),
+    ([(1, 0.0, 1.0, 1)], "one box tells the agent nothing"),
+    ([(4, -0.2, 0.2, 3), (4, -0.1, 0.1, 3)], "index 4 appears 2 times"),
+    ([(1, 0.0, 1.0)], "should be a list of \\(index, low, high, boxes\\)"),
+    ([(1, 0.0, 1.0, 2), (4, -0.2, 0.2, 3)] + CHOSEN[2:] + [(0, -1.0, 1.0, 2)], "ROWS should be the product"),
+])
+def test_wrong_boxes_are_named(chosen, message):
+    with pytest.raises(CheckFailed, match=message):
+        check_lander_agent(LanderAgent, state_of, to_box, chosen)
+
+
+def test_a_table_too_big_to_learn_is_named_without_reading_it():
+    class Huge(LanderAgent):
+        def __init__(self, **kwargs):
+            super().__init__(**kwargs)
+            self.q = np.zeros((10 ** 8, 4))  # 3.2 GB if anything read it all
+
+    with pytest.raises(CheckFailed, match="100,000,000 rows: .* most rows would never be visited"):
+        check_lander_agent(Huge, state_of)
+    agent = Huge()
+    agent.q[0, 0] = 1.0
+    with pytest.raises(CheckFailed, match="100,000,000 rows"):
+        check_trained_lander(agent, Huge)
+
+
+def test_a_train_that_forgets_state_of_is_told_to_use_it():
+    class RawObservations(LanderAgent):
+        def train(self, experience):
+            q_update(self.q, experience, self.learning_rate, self.discount)
+
+    with pytest.raises(CheckFailed, match="turn both observations into rows with state_of") as failure:
+        check_lander_agent(RawObservations, state_of)
+    assert "self.actions" not in str(failure.value)
 
 
 # ---------------------------------------------------------------- Exercise 3: the trained agent
@@ -269,7 +342,28 @@ def test_an_agent_that_never_fires_fails_on_the_test_seeds():
 def test_an_untrained_or_missing_agent_is_told_to_train():
     with pytest.raises(CheckFailed, match="still all zeros"):
         check_trained_lander(LanderAgent(), LanderAgent)
-    with pytest.raises(CheckFailed, match="no trained agent yet"):
+    with pytest.raises(CheckFailed, match="isn.t done yet: there is no trained agent"):
         check_trained_lander(None, LanderAgent)
     with pytest.raises(CheckFailed, match="should be the agent the training cell made"):
         check_trained_lander(FliesLikeThePilot(), WrongBox)
+
+
+
+class Borrows:  # hands its states to Gymnasium's pilot
+    def __init__(self, env):
+        self.env = env
+
+    def get_action(self, state):
+        return heuristic(self.env.unwrapped, state)
+
+
+class BorrowsFromTheModule(Borrows):
+    def get_action(self, state):
+        return lunar_lander.heuristic(self.env.unwrapped, state)
+
+
+def test_a_pilot_that_asks_the_heuristic_scores_nothing():
+    for pilot in (Borrows, BorrowsFromTheModule):
+        with pytest.raises(CheckFailed, match="asks Gymnasium's heuristic .* rules of your own"):
+            check_pilot(pilot)
+    assert lunar_lander.heuristic is heuristic and globals()["heuristic"] is heuristic  # put back after the check

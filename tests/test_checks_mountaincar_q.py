@@ -238,7 +238,7 @@ def test_untrained_agent_is_told_to_train():
 
 
 def test_no_agent_yet_is_friendly():
-    with pytest.raises(CheckFailed, match="There is no trained agent yet"):
+    with pytest.raises(CheckFailed, match="isn.t done yet: there is no trained agent"):
         check_trained_agent(None, Agent)
 
 

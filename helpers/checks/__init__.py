@@ -19,8 +19,10 @@ your agent pushed left.
 
 from __future__ import annotations
 
+import ast
 import functools
 import inspect
+import re
 import textwrap
 
 WIDTH = 100  # characters per line of a failure: JupyterLab and the feedback pages do not wrap
@@ -59,6 +61,72 @@ def render_failure(message: str, exercise: str | None = None, width: int = WIDTH
     return "\n".join(lines)
 
 
+def _shell():
+    """IPython's shell when the check runs in a notebook, else None."""
+    try:
+        from IPython import get_ipython
+    except ImportError:
+        return None
+    return get_ipython()
+
+
+def _defined(source: str) -> dict[str, int]:
+    """The top-level names a cell defines (def, class, name = ...), with the line of each definition."""
+    try:
+        tree = ast.parse(source)
+    except SyntaxError:  # the cell never ran: every name it would define keeps its old value
+        return {m.group(1) or m.group(2): source.count("\n", 0, m.start()) + 1
+                for m in re.finditer(r"^(?:(?:def|class)\s+(\w+)|(\w+)\s*(?::[^=]*)?=(?!=))", source, re.MULTILINE)}
+    names = {}
+    for node in tree.body:
+        if isinstance(node, (ast.FunctionDef, ast.AsyncFunctionDef, ast.ClassDef)):
+            names[node.name] = node.lineno
+        elif isinstance(node, (ast.Assign, ast.AnnAssign, ast.AugAssign)):
+            for target in getattr(node, "targets", None) or [node.target]:
+                for name in ast.walk(target):
+                    if isinstance(name, ast.Name):
+                        names[name.id] = node.lineno
+    return names
+
+
+def _error_line(error: BaseException) -> int | None:
+    """The line of the failing cell where ``error`` stopped it (the cell's own frame in the traceback)."""
+    if isinstance(error, SyntaxError):
+        return error.lineno
+    frame, line = error.__traceback__, None
+    while frame is not None:
+        if frame.tb_frame.f_code.co_name == "<module>":
+            line = frame.tb_lineno
+            break
+        frame = frame.tb_next
+    return line
+
+
+def stale_answer_note(shell=None) -> str:
+    """A warning when the cell run just before this check stopped with an error before it (re)defined
+    names the check's cell uses: the check then tests what those names held before. Else ""."""
+    shell = shell if shell is not None else _shell()
+    result = getattr(shell, "last_execution_result", None)
+    if result is None or result.success or result.info is None:
+        return ""
+    error = result.error_before_exec or result.error_in_exec
+    history = shell.user_ns.get("_ih") or [""]
+    used = set(re.findall(r"[A-Za-z_]\w*", history[-1]))
+    stopped = None if isinstance(error, SyntaxError) else _error_line(error)
+    stale = sorted(name for name, line in _defined(result.info.raw_cell or "").items()
+                   if name in used and name in shell.user_ns and (stopped is None or line > stopped))
+    if not stale:
+        return ""
+    where = f" (line {error.lineno})" if isinstance(error, SyntaxError) and error.lineno else ""
+    names = ", ".join(f"`{name}`" for name in stale)
+    return (f"⚠️ The cell you ran just before this one stopped with {type(error).__name__}{where} before it "
+            f"defined {names}, so this check tested what {names} held from an earlier run. Fix that cell, "
+            "run it, then run this check again.")
+
+
+_depth = 0  # checkers that call other checkers: only the outermost adds the note
+
+
 def checker(function):
     """Mark a checker that test cells call: a failure it raises names the checker's exercise.
 
@@ -71,8 +139,10 @@ def checker(function):
     @functools.wraps(function)
     def run_check(*args, **kwargs):
         __tracebackhide__ = True
+        global _depth
+        _depth += 1
         try:
-            return function(*args, **kwargs)
+            result = function(*args, **kwargs)
         except CheckFailed as failure:
             if failure.exercise is None:
                 try:
@@ -81,7 +151,17 @@ def checker(function):
                     failure.exercise = bound.arguments.get("exercise")
                 except TypeError:
                     pass
+            note = stale_answer_note() if _depth == 1 else ""
+            if note:
+                failure.args = (f"{failure}\n{note}",)
             raise failure.with_traceback(None) from None
+        finally:
+            _depth -= 1
+        if _depth == 0:
+            note = stale_answer_note()
+            if note:
+                print(note)
+        return result
 
     return run_check
 

@@ -15,10 +15,14 @@ helpers.checks.CheckFailed: Your pilot averaged -139.2 over 10 games (worst -215
 
 from __future__ import annotations
 
+import contextlib
+import sys
+
 import numpy as np
 
 from helpers.checks.judge import judged, run_check
-from helpers.checks.mountaincar_q import _table, agent_adapters, greedy_actor
+from helpers.checks.mountaincar import check_to_box
+from helpers.checks.mountaincar_q import agent_adapters, greedy_actor
 from helpers.checks.qlearning import _value, q_update_adapter
 
 ENV_ID = "LunarLander-v3"
@@ -57,9 +61,44 @@ def _name(agent_class) -> str:
     return str(getattr(agent_class, "__name__", type(agent_class).__name__))
 
 
+class HeuristicNotAllowed(Exception):
+    """Raised when a pilot asks Gymnasium's heuristic while its tiers are checked."""
+
+
+@contextlib.contextmanager
+def _heuristic_refuses(agent_class):
+    """While a pilot is checked, Gymnasium's heuristic (wherever the notebook keeps it) refuses to fly.
+
+    Exercise 1 asks for rules of the student's own; a pilot that hands its states to ``heuristic``
+    (directly, or through the lesson's ``built_in_pilot``) would otherwise score its 260 points.
+    """
+    from gymnasium.envs.box2d import lunar_lander
+
+    real = lunar_lander.heuristic
+
+    def refuses(*args, **kwargs):
+        raise HeuristicNotAllowed("the check does not let Gymnasium's heuristic fly your lander")
+
+    namespaces = [vars(lunar_lander), vars(sys.modules["__main__"])]
+    home = sys.modules.get(getattr(agent_class, "__module__", None) or "")
+    if home is not None and vars(home) not in namespaces:
+        namespaces.append(vars(home))  # where the pilot was written
+    with contextlib.suppress(Exception):
+        namespaces.append(get_ipython().user_ns)  # noqa: F821 (IPython's, when the check runs in a notebook)
+    patched = [(space, name) for space in namespaces for name, value in list(space.items()) if value is real]
+    for space, name in patched:
+        space[name] = refuses
+    try:
+        yield
+    finally:
+        for space, name in patched:
+            space[name] = real
+
+
 def _pilot(task, agent_class, seeds, exercise):
-    run_check(task, {"seeds": [int(s) for s in seeds], "agent_name": _name(agent_class)},
-              {"agent_class": agent_class}, exercise)
+    with _heuristic_refuses(agent_class):
+        run_check(task, {"seeds": [int(s) for s in seeds], "agent_name": _name(agent_class)},
+                  {"agent_class": agent_class}, exercise)
 
 
 @judged
@@ -94,6 +133,42 @@ def check_lander_update(q_update, *, seed: int = 0, cases: int = 12, exercise: s
               {"q_update": q_update_adapter(q_update)}, exercise)
 
 
+# A table with more rows than this is far more than a lesson's games can fill; the checks say so
+# without reading it (100 million rows of zeros cost no memory until something reads them all).
+MAX_ROWS = 100_000
+
+
+def _lander_table(agent):
+    """What the judge needs of ``agent.q``: its shape and its nonzero cells (the first 50), never all of it."""
+    q = getattr(agent, "q", None)
+    if q is None:
+        return None
+    if not isinstance(q, np.ndarray) or q.ndim != 2:
+        return {"type": type(q).__name__, "shape": list(q.shape) if isinstance(q, np.ndarray) else None}
+    seen = {"type": "ndarray", "shape": list(q.shape)}
+    if q.shape[0] > MAX_ROWS:
+        return seen
+    try:
+        cells = np.argwhere(q != 0)
+        seen["nonzero"] = int(len(cells))
+        seen["cells"] = [[int(r), int(c), float(q[r, c])] for r, c in cells[:50]]
+    except (TypeError, ValueError):  # numbers that are not numbers: the judge says what q should hold
+        seen["nonzero"] = None
+    return seen
+
+
+def _lander_row(agent, row):
+    return [float(v) for v in np.asarray(agent.q[int(row)], dtype=float)]
+
+
+def _chosen(chosen):
+    """CHOSEN as plain numbers for the judge, or a description of what it is when it is not a list of 4."""
+    try:
+        return [[int(index), float(low), float(high), int(boxes)] for index, low, high, boxes in chosen]
+    except (TypeError, ValueError):
+        return repr(chosen)[:200]
+
+
 def _state_adapter(state_of):
     def run(observation):
         return _value(state_of(np.asarray(observation, dtype=np.float32)))
@@ -102,11 +177,17 @@ def _state_adapter(state_of):
 
 
 @judged
-def check_lander_agent(agent_class, state_of, *, seed: int = 0, exercise: str = "Exercise 3") -> None:
-    """Take the agent apart: its table, ``state_of`` on real states, train, get_action, epsilon, seed."""
+def check_lander_agent(agent_class, state_of, to_box=None, chosen=None, *, seed: int = 0,
+                       exercise: str = "Exercise 3") -> None:
+    """Take the agent apart: ``to_box`` (Lesson 8's check), then the table, ``state_of`` on real states and
+    on one state in each combination of the ``chosen`` boxes, train, get_action, epsilon and seed."""
     __tracebackhide__ = True
-    run_check("lunar.LanderAgent", {"seed": int(seed)},
-              {**agent_adapters(agent_class), "state_of": _state_adapter(state_of)}, exercise)
+    if to_box is not None:
+        check_to_box(to_box, seed=seed, exercise=exercise)
+    params = {"seed": int(seed), "chosen": None if chosen is None else _chosen(chosen)}
+    run_check("lunar.LanderAgent", params,
+              {**agent_adapters(agent_class), "table": _lander_table, "row": _lander_row,
+               "state_of": _state_adapter(state_of)}, exercise)
 
 
 @judged
@@ -121,7 +202,7 @@ def check_trained_lander(agent, agent_class, *, seeds=range(20), exercise: str =
         if agent is None:
             return None
         return {"is_instance": isinstance(agent_class, type) and isinstance(agent, agent_class),
-                "table": _table(agent), "epsilon": _value(getattr(agent, "epsilon", None))}
+                "table": _lander_table(agent), "epsilon": _value(getattr(agent, "epsilon", None))}
 
     run_check("lunar.TrainedLander", {"seeds": [int(s) for s in seeds], "target": TRAINED_TARGET},
               {"info": info, "act": greedy_actor(agent)}, exercise)

@@ -8,9 +8,11 @@ row of the state the lander was in.
 
 from __future__ import annotations
 
+import itertools
+
 import numpy as np
 
-from helpers.checks.lunar import BETTER_THAN_RANDOM, PART_SETTINGS, POSITIVE, SOLVED, TRAINED_TARGET
+from helpers.checks.lunar import BETTER_THAN_RANDOM, MAX_ROWS, PART_SETTINGS, POSITIVE, SOLVED, TRAINED_TARGET
 from helpers.checks.tasks import Fail, Handle, NotDone, StudentError, Task, make_agent
 from helpers.checks.tasks.mountaincar_q import _Car
 from helpers.checks.tasks.qlearning import QUpdate, _close, _expected, _not_done, _number
@@ -72,8 +74,15 @@ class _Tier(Task):
             raise Fail("This check needs at least one seed, for example seeds=range(10).")
 
         def choose(state):
-            action = student.call_method(handle, "get_action", np.asarray(state, dtype=np.float32),
-                                         label="get_action")
+            try:
+                action = student.call_method(handle, "get_action", np.asarray(state, dtype=np.float32),
+                                             label="get_action")
+            except StudentError as error:
+                if error.kind != "HeuristicNotAllowed":
+                    raise
+                raise Fail(f"{name}'s get_action asks Gymnasium's heuristic (directly or through built_in_pilot) "
+                           "which engine to fire: that is Gymnasium's pilot, not yours. Exercise 1 asks for rules of "
+                           "your own: if ... return ... on the angle, the speeds and the height.") from None
             problem = _action_problem(action)
             if problem is not None:
                 raise Fail(f"{name}'s get_action chose an action LunarLander does not accept: {problem}")
@@ -192,24 +201,48 @@ def sample_states(seed: int, games: int = 6) -> list[np.ndarray]:
     return states
 
 
+def too_big(rows: int) -> str:
+    return (f"agent.q has {rows:,} rows: the lesson's 200 training games take about 50,000 steps in all, so "
+            "most rows would never be visited and stay 0 (and a table that big is too slow to check). Keep it "
+            "coarse: 4 to 6 values, 2 or 3 boxes each, a few hundred rows (2 x 3 x 3 x 3 x 3 = 162).")
+
+
 class _Lander(_Car):
-    """One of the student's agents: a table of any number of rows (one per box) and 4 columns."""
+    """One of the student's agents: a table of any number of rows (one per box) and 4 columns.
+
+    The judge never reads the whole table: only its shape, its nonzero cells and the rows it asks about.
+    """
 
     parameters = _PARAMETERS
 
-    def table(self) -> np.ndarray:
+    def table_info(self) -> dict:
         seen = self._do("Reading agent.q", self.student.call, "table", self.handle)
         make = "np.zeros((ROWS, 4))"
         if seen is None:
             raise Fail(f"Your agent has no q-table: make it in __init__ as self.q = {make}, one row per box.")
         shape = seen.get("shape")
-        if seen.get("rows") is None or not shape or len(shape) != 2 or shape[1] != 4 or shape[0] < 2:
+        if not shape or len(shape) != 2 or shape[1] != 4 or shape[0] < 2:
             what = f"has shape {tuple(shape)}" if shape else f"is a {seen.get('type')}, not a numpy table"
             hint = (" One row per box: state_of numbers the boxes, so the table is not one dimension per value."
                     if shape and len(shape) > 2 else "")
             raise Fail(f"agent.q {what}, but it needs one row per box (ROWS rows) and 4 columns, one per action: "
                        f"{make}.{hint}")
-        return np.array(seen["rows"], dtype=float)
+        if shape[0] > MAX_ROWS:
+            raise Fail(too_big(shape[0]))
+        if seen.get("nonzero") is None:
+            raise Fail(f"agent.q holds things that are not numbers: make it with {make}.")
+        return seen
+
+    def cells(self) -> dict:
+        """The nonzero cells of the table: {(row, column): value}."""
+        return {(r, c): v for r, c, v in self.table_info()["cells"]}
+
+    def row(self, row: int) -> list:
+        return self._do("Reading agent.q", self.student.call, "row", self.handle, int(row))
+
+    def index_error_hint(self) -> str:
+        return (" A row of the table is one whole number: train should turn both observations into rows with "
+                "state_of, then give q_update helpers.Experience(row, action, next_row, reward, terminated).")
 
     def action(self, observation) -> int:
         got = self._do("get_action", self.student.call, "act", self.handle, np.float32(observation))
@@ -218,6 +251,28 @@ class _Lander(_Car):
             raise Fail(f"Your agent's get_action chose something LunarLander does not accept: {problem}"
                        + (" Did you forget to `return` it?" if got is None else ""))
         return got
+
+
+def chosen_problem(chosen) -> str | None:
+    """What is wrong with CHOSEN as the judge got it (a list of [index, low, high, boxes]), or None."""
+    if not isinstance(chosen, list) or not chosen:
+        return (f"CHOSEN should be a list of (index, low, high, boxes), one for each value the agent looks at, "
+                f"but it is {chosen}.")
+    indexes = [entry[0] for entry in chosen]
+    for index in indexes:
+        if indexes.count(index) > 1:
+            return (f"In CHOSEN, index {index} appears {indexes.count(index)} times: give each value of the state "
+                    "one entry, with its range and its number of boxes.")
+    for entry in chosen:
+        index, low, high, boxes = entry
+        shown = f"({index}, {low:g}, {high:g}, {boxes})"
+        if not 0 <= index <= 7:
+            return f"In CHOSEN, {shown} has index {index}, but the state has 8 values, 0 to 7."
+        if not low < high:
+            return f"In CHOSEN, {shown} has low {low:g} and high {high:g}: low must be below high."
+        if boxes < 2:
+            return f"In CHOSEN, {shown} has {boxes} box: one box tells the agent nothing. Use 2 or 3."
+    return None
 
 
 class LanderAgent(Task):
@@ -248,6 +303,28 @@ class LanderAgent(Task):
                        "from 0: row = row * boxes + box, value by value.")
         return row
 
+    def _one_row_per_combination(self, student, chosen, base, rows, seed) -> None:
+        """One state in the middle of each combination of boxes (400 at most) must get a row of its own."""
+        sizes = [boxes for _, _, _, boxes in chosen]
+        if int(np.prod(sizes)) <= 400:
+            combinations = list(itertools.product(*(range(size) for size in sizes)))
+        else:
+            rng = np.random.default_rng(seed + 2)
+            combinations = sorted({tuple(int(rng.integers(size)) for size in sizes) for _ in range(400)})
+        owner = {}
+        for combination in combinations:
+            state = np.array(base, dtype=np.float32)
+            for (index, low, high, boxes), box in zip(chosen, combination):
+                state[index] = low + (box + 0.5) * (high - low) / boxes
+            row = self._row_of(student, state, rows)
+            if row in owner:
+                raise Fail(f"state_of gave row {row} both to a state in boxes {owner[row]} and to one in boxes "
+                           f"{combination} (one box for each entry of CHOSEN, in order). Each combination of "
+                           "boxes needs a row of its own, or the agent mixes up what it learns in them. Number "
+                           "them like the digits of a number: row = 0, then for each entry of CHOSEN, "
+                           "row = row * boxes + box (not row + box).")
+            owner[row] = combination
+
     def run(self, student):
         ex = self.exercise
         seed = int(self.params.get("seed", 0))
@@ -255,11 +332,19 @@ class LanderAgent(Task):
         def new(agent_seed=0):
             return _Lander(student, ex, {**PART_SETTINGS, "seed": agent_seed})
 
+        chosen = self.params.get("chosen")
+        if chosen is not None and chosen_problem(chosen):
+            raise Fail(chosen_problem(chosen))
         agent = new()
-        q = agent.table()
-        rows = q.shape[0]
-        if np.any(q != 0):
+        rows = agent.table_info()["shape"][0]
+        if agent.table_info()["nonzero"]:
             raise Fail("A new agent's q-table should be all zeros (it knows nothing yet), but it isn't.")
+        if chosen is not None:
+            sizes = [boxes for _, _, _, boxes in chosen]
+            if rows < int(np.prod(sizes)):
+                raise Fail(f"agent.q has {rows} rows, but your CHOSEN makes {' x '.join(map(str, sizes))} = "
+                           f"{int(np.prod(sizes))} combinations of boxes, one row each: ROWS should be the product "
+                           "of your numbers of boxes.")
         if not _close(agent.epsilon(), PART_SETTINGS["epsilon"]):
             raise Fail(f"LanderAgent(epsilon={PART_SETTINGS['epsilon']}, ...) should start with agent.epsilon = "
                        f"{PART_SETTINGS['epsilon']}, but it is {_number(agent.epsilon())}. Store it: "
@@ -277,6 +362,8 @@ class LanderAgent(Task):
         again = self._row_of(student, picked[0], rows)
         if again != row_of[0]:
             raise Fail("state_of gave two different rows for the same state: it should depend only on the state.")
+        if chosen is not None:
+            self._one_row_per_combination(student, chosen, picked[0], rows, seed)
 
         # train: one step changes exactly the row of the box the lander was in, and the action's column
         pairs = [(i, j) for i in row_of for j in row_of if row_of[i] != row_of[j]]
@@ -284,9 +371,9 @@ class LanderAgent(Task):
         before, after = picked[i], picked[j]
         action = 2
         agent.train((before, action, after, -1.0, False))
-        q = agent.table()
+        q = agent.cells()
         lr = PART_SETTINGS["learning_rate"]
-        changed = [tuple(int(k) for k in cell) for cell in np.argwhere(q != 0)]
+        changed = sorted(q)
         right = (row_of[i], action)
         shown = np.round(np.asarray(before, dtype=float), 3).tolist()
         if not changed:
@@ -328,7 +415,7 @@ class LanderAgent(Task):
                 row = row_of[k]
                 raise Fail(f"Your agent learned that action {best} is best in row {row} (the row state_of gives for "
                            f"{np.round(np.asarray(state, dtype=float), 3).tolist()}; agent.q[{row}] is "
-                           f"{agent.table()[row].round(3).tolist()}), yet with epsilon 0 it chose {chose}. get_action "
+                           f"{np.round(agent.row(row), 3).tolist()}), yet with epsilon 0 it chose {chose}. get_action "
                            "should choose with epsilon_greedy from self.q[state_of(observation)], self.epsilon and "
                            "self.rng.")
         if agent.epsilon() != 0:
@@ -385,15 +472,19 @@ class TrainedLander(Task):
         except StudentError as error:
             raise Fail(f"Reading your agent crashed with {error.kind}: {error.message}") from None
         if info is None:
-            raise Fail("There is no trained agent yet: `agent` is None. Finish Exercises 2 and 3, run their cells, "
-                       "then the training cell above (it makes `agent` and trains it), then this test.")
+            raise Fail(f"{self.exercise} isn't done yet: there is no trained agent (`agent` is None). Finish "
+                       "Exercises 2 and 3, run their cells, then the training cell above (it makes `agent` and "
+                       "trains it), then this test.")
         if not info.get("is_instance"):
             raise Fail("`agent` should be the agent the training cell made from your LanderAgent class. "
                        "Run the training cell again, then this test.")
         table = info.get("table")
-        if not table or table.get("rows") is None:
+        shape = (table or {}).get("shape")
+        if not shape or len(shape) != 2:
             raise Fail("agent.q should be a numpy table with one row per box and 4 columns. Check Exercise 3.")
-        if np.all(np.array(table["rows"], dtype=float) == 0):
+        if shape[0] > MAX_ROWS:
+            raise Fail(too_big(shape[0]))
+        if table.get("nonzero") == 0:
             raise Fail("Your agent's q-table is still all zeros: it has not learned anything. Run the training "
                        "cell above (it trains `agent`), then this test.")
 

@@ -240,9 +240,12 @@ class _Car:
         except NotDone:
             raise Fail(_UNFINISHED.format(exercise=self.exercise)) from None
         except StudentError as error:
-            hint = (f" The table has one column per action in self.actions {tuple(self.actions)}: the column of "
-                    "an action is self.actions.index(action)." if error.kind == "IndexError" else "")
+            hint = self.index_error_hint() if error.kind == "IndexError" else ""
             raise Fail(f"train(experience) crashed with {error.kind}: {error.message}.{hint}") from None
+
+    def index_error_hint(self) -> str:
+        return (f" The table has one column per action in self.actions {tuple(self.actions)}: the column of "
+                "an action is self.actions.index(action).")
 
     def epsilon(self) -> float:
         value = self.get("epsilon")
@@ -405,7 +408,8 @@ class TrainedAgent(Task):
             raise Fail("Give at least one seed, for example seeds=range(10).")
         info = _ask(student, self.exercise, "info", what="Reading your agent")
         if info is None:
-            raise Fail("There is no trained agent yet: `agent` is None. Finish Exercises 1 to 4, run their cells, "
+            raise Fail(f"{self.exercise} isn't done yet: there is no trained agent (`agent` is None). Finish "
+                       "Exercises 1 to 4, run their cells, "
                        "then the training cell above (it makes `agent` and trains it), then this test.")
         if not info.get("is_instance"):
             raise Fail("`agent` should be the agent the training cell made from your MountainCarAgent class. "
