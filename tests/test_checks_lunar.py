@@ -367,3 +367,14 @@ def test_a_pilot_that_asks_the_heuristic_scores_nothing():
         with pytest.raises(CheckFailed, match="asks Gymnasium's heuristic .* rules of your own"):
             check_pilot(pilot)
     assert lunar_lander.heuristic is heuristic and globals()["heuristic"] is heuristic  # put back after the check
+
+
+def test_update_messages_speak_of_states_not_squares():
+    def same_action_ahead(q, experience, learning_rate, discount):
+        state, action, next_state, reward, terminated = experience
+        target = reward if terminated else reward + discount * q[next_state, action]
+        q[state, action] += learning_rate * (target - q[state, action])
+
+    with pytest.raises(CheckFailed, match="same action in the next state") as failure:
+        check_lander_update(same_action_ahead)
+    assert "square" not in str(failure.value)

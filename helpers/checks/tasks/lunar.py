@@ -175,6 +175,7 @@ class LanderUpdate(QUpdate):
     """
 
     name = "lunar.LanderUpdate"
+    place = "state"
     shape = (ROWS, 4)
 
     def cases(self, seed: int, count: int):

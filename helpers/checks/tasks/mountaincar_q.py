@@ -158,6 +158,7 @@ class CarUpdate(QUpdate):
     """
 
     name = "mountaincar_q.CarUpdate"
+    place = "state"
     shape = (100, 2)
 
     def cases(self, seed: int, count: int):

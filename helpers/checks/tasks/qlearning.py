@@ -162,10 +162,21 @@ class QUpdate(Task):
     name = "qlearning.QUpdate"
     shape = (16, 4)  # the q-table of the cases (a lesson on another game gives its own cases)
 
+    place = "square"  # what the lesson calls the state a row of the table stands for
+
     def cases(self, seed: int, count: int):
         return _q_update_cases(seed, count)
 
     def run(self, student):
+        try:
+            return self._run(student)
+        except Fail as failure:
+            if self.place == "square":
+                raise
+            words = str(failure).replace("next square", f"next {self.place}")
+            raise Fail(words.replace("the square and move", f"the {self.place} and move")) from None
+
+    def _run(self, student):
         exercise = self.exercise
         all_cases = self.cases(int(self.params.get("seed", 0)), int(self.params.get("cases", 20)))
         results, unchanged = [], []
