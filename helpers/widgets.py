@@ -80,6 +80,8 @@ class Explorer:
             {goal_words}: 80% overall" (default "reached the goal"; "were won" for a game with an opponent).
         report: ``report(agent)`` gives a line of text added to the status line after each run (for
             example how the trained agent does in test games).
+        score_range: ``(lowest, highest)`` score of a game, for the empty plot before the first run
+            (default 0 to the goal, or 0 to 1).
 
     Attributes:
         sliders: the sliders by name (``"epsilon"``, ..., ``"games"``).
@@ -109,6 +111,7 @@ class Explorer:
         max_games: int | None = None,
         goal_words: str = "reached the goal",
         report: Callable[[object], str] | None = None,
+        score_range: tuple[float, float] | None = None,
     ):
         if not callable(make_env) or hasattr(make_env, "step"):
             raise TypeError(
@@ -127,6 +130,8 @@ class Explorer:
             raise ValueError(f"max_games must be a whole number of games, at least {GAMES[1]}, not {max_games!r}.")
         if report is not None and not callable(report):
             raise TypeError("report must be a function that takes the trained agent and gives a line of text.")
+        if score_range is not None and not (len(score_range) == 2 and score_range[0] < score_range[1]):
+            raise ValueError(f"score_range must be (lowest, highest) with lowest below highest, not {score_range!r}.")
         if refresh_every is not None and refresh_every < 1:
             raise ValueError(f"refresh_every must be at least 1 game, not {refresh_every}.")
         self.make_env = make_env
@@ -139,6 +144,7 @@ class Explorer:
         self.picture = picture
         self.goal_words = goal_words
         self.report = report
+        self.score_range = score_range
         self.agent = None
         self.scores: list[float] = []
         self.error: BaseException | None = None
@@ -241,7 +247,10 @@ class Explorer:
         fig = plot_learning_curve(self.scores, window=max(1, games // 20), goal=self.goal,
                                   title=title or f"Learning curve ({len(self.scores)} of {games} games)")
         fig.axes[0].set_xlim(0, games + 1)  # the curve grows from left to right while it trains
-        if not self.scores:  # before the first Train: empty axes, not a broken picture
+        if not self.scores and self.score_range is not None:  # before the first Train: the game's scores
+            low, high = self.score_range
+            fig.axes[0].set_ylim(low, high)
+        elif not self.scores:  # before the first Train: empty axes, not a broken picture
             fig.axes[0].set_ylim(-0.05, 1.05 if self.goal is None else max(1.05, self.goal * 1.05))
         self.image.value = _png(fig)
 

@@ -241,3 +241,17 @@ def test_games_slider_can_go_further_and_the_status_speaks_of_the_game():
         Explorer(tic_tac_toe, Winner, max_games=5)
     with pytest.raises(ValueError, match="games=8000 is outside"):
         Explorer(tic_tac_toe, Winner, games=8000)  # without max_games, 3000 is the most
+
+
+def test_the_empty_plot_spans_the_games_scores(monkeypatch):
+    import helpers.widgets as widgets
+
+    drawn = []
+    real_png = widgets._png
+    monkeypatch.setattr(widgets, "_png", lambda fig: drawn.append(fig.axes[0].get_ylim()) or real_png(fig))
+    Explorer(frozen_lake, QAgent, games=100, goal=200, score_range=(-300, 300))
+    first = len(drawn)
+    Explorer(frozen_lake, QAgent, games=100, goal=1)
+    assert (-300, 300) in drawn[:first] and (-0.05, 1.05) in drawn[first:]
+    with pytest.raises(ValueError, match="lowest below highest"):
+        Explorer(frozen_lake, QAgent, score_range=(300, -300))
