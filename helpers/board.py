@@ -39,7 +39,8 @@ from helpers.envs.tictactoe import AGENT_COLOUR, EMPTY, MINE, OPPONENT_COLOUR, T
 
 FIRST = {"you": "agent", "opponent": "opponent", "random": "random"}
 VALUE_SIDES = ("opponent", "you")
-_CELL = "72px"
+_CELL = "72px"  # a square button, and its column of the grid
+_LABEL = "28px"  # the strip under a square for its value: one line of an HTML widget
 
 
 def _hex(colour: tuple[int, int, int]) -> str:
@@ -108,9 +109,13 @@ class Board:
         for square, button in enumerate(self.buttons):
             button.on_click(lambda _button, square=square: self.play(square))
         shown = None if values is not None else "none"  # no empty strip under the squares without values
-        self.labels = [widgets.HTML("", layout=widgets.Layout(width=_CELL, height="20px", margin="0", display=shown))
+        # The label is as high as an HTML widget's line (28 px), and each square's box is exactly as wide
+        # as its column, with no margin and nothing to scroll: a box narrower or lower than what it holds
+        # shows scrollbars, which hide the numbers under the squares.
+        self.labels = [widgets.HTML("", layout=widgets.Layout(width=_CELL, height=_LABEL, margin="0", display=shown))
                        for _ in range(9)]
-        squares = [widgets.VBox([b, label], layout=widgets.Layout(align_items="center", margin="2px"))
+        squares = [widgets.VBox([b, label], layout=widgets.Layout(align_items="center", width=_CELL, margin="0",
+                                                                  overflow="visible"))
                    for b, label in zip(self.buttons, self.labels)]
         grid = widgets.GridBox(squares, layout=widgets.Layout(grid_template_columns=f"repeat(3, {_CELL})",
                                                                grid_gap="4px", width="max-content"))

@@ -222,14 +222,16 @@ def show_episode(
         every: keep one frame in ``every``. By default every frame of a short game, and one in
             2, 4, ... of a long one, so the GIF has at most 300 frames (a 500-step game: 251).
         width: the GIF's width in pixels, about: bigger games are shrunk to it, small ones drawn
-            2, 3, ... times as big. None keeps the game's own size.
+            2, 3, ... times as big when that brings them closer to it (a game 360 pixels wide,
+            like tic-tac-toe, stays 360; a 256-pixel lake is drawn at 512). None keeps the
+            game's own size.
         fps: frames per second. By default the game's own speed, but a short game is slowed down
             to last at least 3 seconds; the last frame is then held for 1.5 seconds.
     """
     try:
         if os.environ.get(NO_ANIMATIONS_VARIABLE) == "1":
             result = run_episode(env, agent, seed=seed, max_steps=max_steps)
-            return GameSummary(f"Score {result.total_reward:g} in {result.steps} steps ({_ending(env, result)}).")
+            return GameSummary(f"Score {_score(result.total_reward)} in {result.steps} steps ({_ending(env, result)}).")
         frames, result = _record(env, agent, seed=seed, every=every, stride=stride, max_steps=max_steps,
                                  width=width)
     except NotImplementedError:  # the student's agent is still a stub
@@ -239,11 +241,31 @@ def show_episode(
         kept = 1 if len(frames) < 2 else max(1, round(result.steps / (len(frames) - 1)))
         fps = (env.metadata.get("render_fps") or 30) / kept
         fps = min(fps, max(len(frames) / MIN_SECONDS, 1.0))  # slow a short game down
-    scale = 1 if width is None else max(1, math.ceil(width / frames[0].shape[1] - 0.05))
+    scale = _scale(frames[0].shape[1], width)
     text = None
     if caption:
-        text = f"Score {result.total_reward:g} in {result.steps} steps ({_ending(env, result)})."
+        text = f"Score {_score(result.total_reward)} in {result.steps} steps ({_ending(env, result)})."
     return GifDisplay(frames_to_gif(frames, fps=fps, hold=HOLD_SECONDS, scale=scale), caption=text)
+
+
+def _score(score: float) -> str:
+    """A game's score as a caption shows it: 500, -200, 297.8 (not 297.842).
+
+    >>> _score(500.0), _score(-200), _score(297.842)
+    ('500', '-200', '297.8')
+    """
+    return f"{score:g}" if float(score).is_integer() else f"{score:.1f}"
+
+
+def _scale(frame_width: int, width: int | None) -> int:
+    """How many times as big to draw a game ``frame_width`` pixels wide: the whole number closest to ``width``.
+
+    >>> _scale(256, 480), _scale(360, 480), _scale(100, 480), _scale(600, 480)
+    (2, 1, 5, 1)
+    """
+    if width is None:
+        return 1
+    return max(1, math.floor(width / frame_width + 0.5))
 
 
 class GameSummary:

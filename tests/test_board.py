@@ -218,3 +218,23 @@ def test_play_needs_a_square_number():
 def test_bad_arguments_say_how_to_fix_them(kwargs, words):
     with pytest.raises((ValueError, TypeError), match=words):
         Board(**kwargs)
+
+
+def _px(size) -> float:
+    return float(str(size).removesuffix("px")) if size else 0.0
+
+
+def test_each_square_fits_in_its_column_with_nothing_to_scroll():
+    # Measured in JupyterLab (headless Chromium): a square's box 4 px narrower than its 72 px button
+    # (a 2 px margin in a 72 px column) and a 20 px strip for a 28 px line of text made every square
+    # scroll, and the scrollbars hid the numbers under the squares.
+    board = Board(values=lambda cells: [0.5] * 9)
+    grid = board.widget.children[0]
+    column = _px(grid.layout.grid_template_columns.removeprefix("repeat(3,").removesuffix(")").strip())
+    for square, box in enumerate(grid.children):
+        button, label = box.children
+        margin = _px((box.layout.margin or "0").split()[0])
+        assert box.layout.overflow == "visible", f"square {square}'s box would show scrollbars"
+        assert _px(box.layout.width) + 2 * margin <= column, f"square {square}'s box is wider than its column"
+        assert _px(button.layout.width) <= _px(box.layout.width), f"square {square}'s button is wider than its box"
+        assert _px(label.layout.height) >= 28, f"the number under square {square} is cut: a line of text is 28 px"

@@ -6,6 +6,8 @@ the agent but trains every seed on the same games (helpers.train(..., seed=0)) i
 judge sees only the results, and the agent's and the opponent's random numbers mix in every game.
 """
 
+import re
+
 import numpy as np
 import pytest
 
@@ -47,7 +49,7 @@ class TicTacToeAgent:
 
 def experiment(settings, seeds, games, opponent="random", first_player="agent", *, agent_seed=None,
                train_seed=None, shared_agent=False, make_agent=None, use_opponent=True, use_first=True,
-               test_first=True, test_new=False, keep=None, counts=False, fixed_games=None):
+               test_first=True, test_new=False, keep=None, counts=False, fixed_games=None, test_opponent=False):
     """The lesson's answer, with switches that turn it into a usual wrong one."""
     results, agent = [], None
     for seed in seeds:
@@ -58,7 +60,10 @@ def experiment(settings, seeds, games, opponent="random", first_player="agent", 
         n = fixed_games or games
         scores = helpers.train(env, agent, games=n, seed=seed if train_seed is None else train_seed, progress=False)
         tested = TicTacToeAgent(**settings, seed=seed) if test_new else agent
-        shares = outcome_shares(tested, seed=seed, first_player=first_player if test_first else "agent")
+        if test_opponent:  # tests against the training opponent too (the exercise says: the random player)
+            shares = outcome_shares(tested, seed=seed, opponent=opponent, first_player=first_player)
+        else:
+            shares = outcome_shares(tested, seed=seed, first_player=first_player if test_first else "agent")
         if counts:
             shares = {k: v * 200 for k, v in shares.items()}
         result = {**shares, "scores": scores}
@@ -98,13 +103,15 @@ def _fails(answer, *words):
     message = str(failure.value)
     for word in words:
         assert word in message, message
+    assert not re.search(r"(?<!\.)\.\.(?!\.)", message), message  # no double full stop (an ellipsis is fine)
+    assert "'discount': 0.9" not in message, message  # the settings that matter, not the whole dictionary
     return message
 
 
 def test_usual_mistakes_are_named():
     _fails(lambda settings, seeds, games, opponent="random", first_player="agent": None, "forget `return results`")
     _fails(wrong(agent_seed=0, train_seed=0), "trained exactly the same way")
-    _fails(wrong(shared_agent=True), "start from scratch")
+    _fails(wrong(shared_agent=True), "must make a new agent for each seed", "was reused")
     _fails(wrong(agent_seed=0), "agent's own random numbers")  # only the games are seeded, not the agent
     _fails(wrong(make_agent=lambda seed: TicTacToeAgent(seed=seed)), "always moves at", "**settings")
     _fails(wrong(counts=True), "between 0 and 1")
@@ -130,3 +137,18 @@ def test_a_seedless_or_word_passing_answer_is_named():
             results.append({**outcome_shares(agent, seed=seed, first_player=first_player), "scores": scores})
         return results
     _fails(passes_the_word, "opponent=agent")
+
+
+def test_each_side_is_tested_where_it_trained():
+    # Trained as O but tested as X (outcome_shares(agent, seed=seed)): learning_rate 0 then wins like a random X.
+    _fails(wrong(test_first=False), "about 29%", "the test was played as X", "first_player=first_player")
+    # Tested as O but trained as X.
+    _fails(wrong(use_first=False), "still played X in training", "first_player=first_player")
+
+
+def test_the_test_is_against_the_random_player():
+    _fails(wrong(test_opponent=True), "won none of its test games", "with no")  # tested against the perfect player
+
+    def tests_against_itself(settings, seeds, games, opponent="random", first_player="agent"):
+        return experiment(settings, seeds, games, opponent, first_player, test_opponent=opponent != "perfect")
+    _fails(tests_against_itself, "crashed with ValueError", "always 200 games against the random player")

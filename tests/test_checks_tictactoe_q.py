@@ -18,7 +18,8 @@ import numpy as np
 import pytest
 
 from helpers.checks import CheckFailed
-from helpers.checks.tictactoe_q import check_agent_class, check_board_key, check_legal_actions, check_trained_agent
+from helpers.checks.tictactoe_q import (check_agent_class, check_board_key, check_legal_actions, check_lesson_10_answers,
+                                       check_trained_agent)
 from helpers.envs.tictactoe import perfect_policy
 
 
@@ -239,7 +240,7 @@ def test_a_thing_that_is_not_an_agent_fails_kindly():
 
 
 def test_no_agent_or_a_class_is_named():
-    with pytest.raises(CheckFailed, match="no trained agent yet"):
+    with pytest.raises(CheckFailed, match="isn.t done yet: there is no trained agent"):
         check_trained_agent(None)
     with pytest.raises(CheckFailed, match="not its class"):
         check_trained_agent(TicTacToeAgent)
@@ -248,3 +249,67 @@ def test_no_agent_or_a_class_is_named():
 def test_an_agent_of_an_older_class_is_refused():
     with pytest.raises(CheckFailed, match="Run the training cell again"):
         check_trained_agent(Perfect(), TicTacToeAgent, games=5)
+
+
+# ---------------------------------------------------------------- Lesson 11, Exercise 1: the three pasted together
+
+def agent_using(key, legal):
+    """The right agent class, but one that uses the pasted ``key`` and ``legal`` functions (as a notebook's does)."""
+
+    class Pasted(TicTacToeAgent):
+        def moves(self, state):
+            return legal(state == 0)
+
+        def get_action(self, state):
+            moves = self.moves(state)
+            if self.rng.random() < self.epsilon:
+                return int(self.rng.choice(moves))
+            values = self.q[key(state)][moves]
+            return moves[int(self.rng.choice(np.flatnonzero(values == np.max(values))))]
+
+        def train(self, experience):
+            state, action, next_state, reward, terminated = experience
+            target = reward
+            if not terminated:
+                target += self.discount * np.max(self.q[key(next_state)][legal(next_state == 0)])
+            row = self.q[key(state)]
+            row[action] += self.learning_rate * (target - row[action])
+
+    return Pasted
+
+
+def shifted_key(board):
+    return sum(int(board[square]) * 3 ** (square + 1) for square in range(9))
+
+
+def small_shifted_key(board):  # a wrong row number that still fits in the table
+    return shifted_key(board) % 3 ** 9
+
+
+def test_lesson_10_answers_pass_together(capsys):
+    check_lesson_10_answers(board_key, legal_actions, TicTacToeAgent, exercise="Exercise 1")
+    check_lesson_10_answers(board_key, legal_actions, TicTacToeAgent, seed=1111, exercise="Exercise 1")
+    out = capsys.readouterr().out
+    assert "right row number" in out and "empty squares" in out and "only ever plays empty squares" in out
+
+
+def test_lesson_10_answers_not_done():
+    with pytest.raises(CheckFailed, match="Exercise 1 isn't done yet"):
+        check_lesson_10_answers(stub, stub, TicTacToeAgent)
+
+
+@pytest.mark.parametrize("key", [shifted_key, small_shifted_key])
+def test_a_wrong_board_key_is_named_as_board_key(key):
+    # The agent check alone blames train for it ("q[2] should become ..."): the board_key check comes first.
+    with pytest.raises(CheckFailed) as failure:
+        check_lesson_10_answers(key, legal_actions, agent_using(key, legal_actions), exercise="Exercise 1")
+    message = str(failure.value)
+    assert message.startswith("board_key(") and "3 ** (its number)" in message and "train" not in message, message
+
+
+def test_legal_actions_that_return_the_mask_are_named_as_legal_actions():
+    # The agent check alone says "get_action returned False".
+    with pytest.raises(CheckFailed) as failure:
+        check_lesson_10_answers(board_key, lambda mask: mask, agent_using(board_key, lambda mask: mask))
+    message = str(failure.value)
+    assert "legal_actions" in message and "mask itself" in message and "get_action" not in message, message

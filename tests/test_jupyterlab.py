@@ -172,6 +172,13 @@ CUT_WIDGET_IMAGES_JS = """
   .filter(img => img.getBoundingClientRect().right > img.closest('.jp-OutputArea-output').getBoundingClientRect().right + 1)
   .map(img => Math.round(img.getBoundingClientRect().width) + ' px wide').join(', ')
 """
+# widget boxes that scroll: a box smaller than what it holds shows scrollbars (the Board's squares did)
+SCROLLING_WIDGET_BOXES_JS = """
+() => Array.from(document.querySelectorAll('.jp-OutputArea-output .jupyter-widgets'))
+  .filter(e => e.offsetWidth > 0 && getComputedStyle(e).overflow !== 'visible')
+  .filter(e => e.scrollWidth > e.clientWidth + 1 || e.scrollHeight > e.clientHeight + 1)
+  .map(e => e.scrollWidth + 'x' + e.scrollHeight + ' in ' + e.clientWidth + 'x' + e.clientHeight).join(', ')
+"""
 PROMPTS_JS = "() => Array.from(document.querySelectorAll('.jp-Notebook .jp-CodeCell .jp-InputPrompt')).map(p => p.textContent.trim())"
 OUTPUTS_JS = """
 () => Array.from(document.querySelectorAll('.jp-Notebook .jp-OutputArea-output')).map(o => ({
@@ -343,6 +350,8 @@ def play_on_the_board(tab, name: str) -> None:
         square(index).click()
         text = said(text)
     assert any(end in text for end in GAME_OVER) and "New game" in text, f"{name}: the game did not end:\n{text}"
+    scrolling = tab.evaluate(SCROLLING_WIDGET_BOXES_JS)
+    assert not scrolling, f"{name}: board squares show scrollbars ({scrolling})"
     screenshot(tab, area, f"{name}-1-untouched-board-game-played")
 
 

@@ -172,3 +172,21 @@ def test_a_graded_copy_plays_the_game_but_draws_no_gif(monkeypatch):
     monkeypatch.setenv(NO_ANIMATIONS_VARIABLE, "0")
     monkeypatch.undo()
     assert isinstance(show_episode(env, lambda state: 0, seed=0), GifDisplay)
+
+
+def test_each_game_is_drawn_at_about_the_gif_width():
+    # Tic-tac-toe's pictures are 360 pixels wide: they were drawn twice as big (720 x 864 pixels, taller
+    # than a laptop's screen) when every game narrower than 480 pixels was scaled up. Now the whole
+    # scale closest to 480 is used: tic-tac-toe stays 360 wide (the size of the Board's picture), the
+    # 256-pixel lake is still drawn at 512, and wider games are still shrunk to 480.
+    from helpers.envs import perfect_policy
+
+    def size(env, policy, **options):
+        gif = show_episode(env, policy, **options).gif
+        assert len(gif) < 1_000_000
+        return Image.open(io.BytesIO(gif)).size
+
+    assert size(helpers.make("TicTacToe-v0", first_player="opponent"), perfect_policy, seed=2) == (360, 432)
+    assert size(helpers.make("TicTacToe-v0"), perfect_policy, seed=4) == (360, 432)
+    assert size(helpers.make("FrozenLake-v1", is_slippery=False), lambda s: 2, seed=0) == (512, 512)
+    assert size(helpers.make("CartPole-v1"), balance, seed=0, max_steps=20) == (480, 320)

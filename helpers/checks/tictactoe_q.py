@@ -112,6 +112,20 @@ def check_agent_class(agent_class, *, seed: int = 0, exercise: str = "Exercise 3
 
 
 @judged
+def check_lesson_10_answers(board_key, legal_actions, agent_class, *, seed: int = 0,
+                            exercise: str = "Exercise 1") -> None:
+    """Check Lesson 10's three answers pasted together: ``board_key``, ``legal_actions``, then the agent class.
+
+    The three checks of Lesson 10 run in that order, so a mistake is named in the function it is
+    in: a wrong row number fails at ``board_key``, not later as a wrong update in ``train``.
+    """
+    __tracebackhide__ = True
+    check_board_key(board_key, seed=seed, exercise=exercise)
+    check_legal_actions(legal_actions, seed=seed, exercise=exercise)
+    check_agent_class(agent_class, seed=seed, exercise=exercise)
+
+
+@judged
 def check_trained_agent(agent, agent_class=None, *, seed: int = 0, games: int = 300,
                         exercise: str = "Exercise 4") -> None:
     """Play ``games`` games of the trained ``agent`` (greedy, moving first) against the random player.
@@ -124,8 +138,9 @@ def check_trained_agent(agent, agent_class=None, *, seed: int = 0, games: int = 
     """
     __tracebackhide__ = True
     if agent is None:
-        raise CheckFailed(f"There is no trained agent yet: finish Exercises 1 to 3, run the training cell above "
-                          f"to the end, then run this test again ({exercise}).")
+        raise CheckFailed(f"{exercise} isn't done yet: there is no trained agent (`agent` is None). Finish "
+                          "Exercises 1 to 3, run the training cell above to the end, then run this test again.",
+                          exercise)
     if isinstance(agent, type):
         raise CheckFailed("Give the trained agent, check_trained_agent(agent), not its class: the class has "
                           "learned nothing.")

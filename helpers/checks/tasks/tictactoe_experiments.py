@@ -40,17 +40,36 @@ LEARNING_GAMES = 1000
 # - LEARNS, 1000 games: 89.2% test wins on average (77.5% at the fewest); it beats CANNOT_LEARN by
 #   30.8% on average over a pair of seeds and 25.8% at the least (50 pairs), against a MARGIN of 15%.
 #   With 500 games the least was 11.0%, below the margin, so the check trains 1000.
-# The whole check passed on its visible (0) and hidden (2031) seeds and on 10 fresh ones (7000-7009).
+# - CANNOT_LEARN moving second (first_player="opponent", 100 training games; same script and seeds)
+#   tests like a random O: 28.8% wins on average (sd 3.5%), 36.5% at the most, 35.5% at the most for
+#   the average of two seeds (50 pairs). The same answer tested as X by mistake (outcome_shares without
+#   first_player) won 58.2% (sd 3.5%), 47.5% at the fewest, 53.5% at the fewest for two seeds.
+#   RANDOM_O_TEST_WINS lies between: 9.5 points above the right answers' highest pair, 8.5 below the
+#   wrong ones' lowest; 0 of 50 pairs on the wrong side either way.
+# - QUICK trained 100 games against the perfect player and tested (rightly) against the random player
+#   won 59.1% of its test games on average, 46.5% at the fewest (same 100 seeds); tested against the
+#   perfect player by mistake it wins none, which the check refuses.
+# The whole check passed on its visible (0) and hidden (2031) seeds and on 10 fresh ones (7000-7009),
+# before and after the moving-second test was added (2-10 s a check on a loaded 2-core machine).
 RANDOM_TRAINING_WINS = 0.70
 RANDOM_TEST_WINS = 0.70
+RANDOM_O_TEST_WINS = 0.45
 MARGIN = 0.15
 
 FIX_SEEDS = ("make the agent with the seed (TicTacToeAgent(**settings, seed=seed)), train with it "
              "(helpers.train(..., seed=seed)) and test with it (outcome_shares(agent, seed=seed, ...))")
 
 
-def _call(student, exercise, settings, seeds, games, **options):
-    shown = ", ".join([f"{settings}", f"seeds={seeds}", f"games={games}"]
+def _brief(settings, keys=()) -> str:
+    """The settings as a message shows them: only the ``keys`` that matter to it (or just the word)."""
+    if not keys:
+        return "settings"
+    shown = ", ".join(f"{key!r}: {settings[key]!r}" for key in keys)
+    return f"{{{shown}, ...}}"
+
+
+def _call(student, exercise, settings, seeds, games, keys=(), **options):
+    shown = ", ".join([_brief(settings, keys), f"seeds={seeds}", f"games={games}"]
                       + [f"{name}={value!r}" for name, value in options.items()])
     words = f"run_experiment({shown})"
     try:
@@ -60,13 +79,17 @@ def _call(student, exercise, settings, seeds, games, **options):
                    "with your code, run the cell, then run this test again.") from None
     except StudentError as error:
         hint = ""
-        if error.kind == "TypeError" and ("argument" in error.message or "positional" in error.message):
+        if "outcome_shares tests against" in error.message:
+            hint = (" The test is always 200 games against the random player, whoever the agent trained against: "
+                    "outcome_shares(agent, seed=seed, first_player=first_player), with no opponent.")
+        elif error.kind == "TypeError" and ("argument" in error.message or "positional" in error.message):
             hint = (" Keep the first line of the function as the exercise gives it: "
                     "def run_experiment(settings, seeds, games, opponent=\"random\", first_player=\"agent\").")
         elif options.get("opponent") == "itself":
             hint = (' With opponent="itself" the agent plays against itself: make the training game with '
                     "opponent=agent (the agent you just made), not with the word \"itself\".")
-        raise Fail(f"{words} crashed with {error.kind}: {error.message}.{hint}") from None
+        end = "" if error.message.rstrip().endswith((".", "!", "?")) else "."
+        raise Fail(f"{words} crashed with {error.kind}: {error.message.rstrip()}{end}{hint}") from None
     _check_kind(got, seeds, games, words)
     return got, words
 
@@ -137,8 +160,10 @@ class RunExperiment(Task):
         rng = np.random.default_rng(int(self.params.get("seed", 0)))
         a, b, c, d = (int(s) for s in rng.choice(1000, size=4, replace=False))
 
-        def call(settings, seeds, n, **options):
-            return _call(student, exercise, dict(settings), list(seeds), n, **options)
+        def call(settings, seeds, n, keys=(), **options):
+            return _call(student, exercise, dict(settings), list(seeds), n, keys, **options)
+
+        epsilons = ("epsilon", "epsilon_decay", "epsilon_min")
 
         # The right kind of results; the same seeds give the same results; other seeds other results.
         first, words = call(QUICK, [a, b], games)
@@ -154,16 +179,17 @@ class RunExperiment(Task):
                        f"Use each seed: {FIX_SEEDS}.")
         twice, words_twice = call(QUICK, [b, b], games)
         if not _same(twice[0], first[1]):
-            raise Fail(f"Seed {b} gave other results in {words_twice} than it did after seed {a} in {words}. Each "
-                       "seed's run must start from scratch and depend only on its seed: make a new agent and a new "
-                       f"game inside the loop, for every seed, and {FIX_SEEDS}.")
+            raise Fail(f"run_experiment must make a new agent for each seed: seed {b} gave different results "
+                       f"depending on which seed ran before it (seeds=[{a}, {b}] and seeds=[{b}, {b}]), so the agent "
+                       "from the earlier seed was reused. Make a new agent (and a new game) inside the loop over the "
+                       "seeds: agent = TicTacToeAgent(**settings, seed=seed).")
         if not _same(twice[0], twice[1]):
             raise Fail(f"{words_twice} gave two different results for the same seed. Make a new agent for every "
                        "seed, inside the loop: one agent that keeps learning from seed to seed is not a new run.")
 
         # The settings are the ones given: the epsilon settings, and the learning rate.
-        wild, words_wild = call(ALWAYS_RANDOM, [c], SETTINGS_GAMES)
-        tame, words_tame = call(NEVER_RANDOM, [c], SETTINGS_GAMES)
+        wild, words_wild = call(ALWAYS_RANDOM, [c], SETTINGS_GAMES, epsilons)
+        tame, words_tame = call(NEVER_RANDOM, [c], SETTINGS_GAMES, epsilons)
         if _same(wild, tame):
             raise Fail(f"{words_wild} and {words_tame} gave exactly the same results, but one agent always moves at "
                        "random and the other never does. Make the agent with the settings the function is given: "
@@ -173,12 +199,12 @@ class RunExperiment(Task):
             raise Fail(f"In {words_wild} epsilon stays 1, so every training move is random and the agent should win "
                        f"about 58% of its training games, like the random player; yours won {wild_wins:.0%}. Give "
                        "the agent all the settings it is given: TicTacToeAgent(**settings, seed=seed).")
-        learns, words_learns = call(LEARNS, [c, d], LEARNING_GAMES)
-        stuck, words_stuck = call(CANNOT_LEARN, [c, d], LEARNING_GAMES)
+        learns, words_learns = call(LEARNS, [c, d], LEARNING_GAMES, ("learning_rate",))
+        stuck, words_stuck = call(CANNOT_LEARN, [c, d], LEARNING_GAMES, ("learning_rate",))
         stuck_wins, learned_wins = _test(stuck, "win"), _test(learns, "win")
         if stuck_wins > RANDOM_TEST_WINS:
             raise Fail(f"With learning_rate 0 the agent's table never changes, so it should test like the random "
-                       f"player (about 55% wins), but {words_stuck} won {stuck_wins:.0%} of its test games on "
+                       f"player (about 58% wins), but {words_stuck} won {stuck_wins:.0%} of its test games on "
                        "average. Make the agent with the settings the function is given: "
                        "TicTacToeAgent(**settings, seed=seed).")
         if learned_wins < stuck_wins + MARGIN or _test(learns, "loss") >= _test(stuck, "loss"):
@@ -195,14 +221,32 @@ class RunExperiment(Task):
             raise Fail(f"In {words_perfect} the agent won training games, but the perfect player never loses: make "
                        "the training game with the opponent the function is given, "
                        "helpers.make(\"TicTacToe-v0\", opponent=opponent, first_player=first_player).")
+        if perfect[0]["win"] == 0:
+            raise Fail(f"In {words_perfect} the agent won none of its test games, as if the test were against the "
+                       "perfect player. The test is always 200 games against the random player, whoever the agent "
+                       "trained against: outcome_shares(agent, seed=seed, first_player=first_player), with no "
+                       "opponent.")
         second, words_second = call(QUICK, [a], games, first_player="opponent")
         if _same(second[0], first[0]):
-            raise Fail(f"{words_second} gave the same results as with the agent moving first ({words}). Make the "
+            raise Fail(f"{words_second} gave the same results as with the agent moving first. Make the "
                        "training game with first_player=first_player, and test with it too "
                        "(outcome_shares(agent, seed=seed, first_player=first_player)).")
+        if _same(second[0]["scores"], first[0]["scores"]):
+            raise Fail(f"{words_second} trained exactly as with the agent moving first (the same training scores), "
+                       "so the agent still played X in training. Make the training game with the side it is given: "
+                       "helpers.make(\"TicTacToe-v0\", opponent=opponent, first_player=first_player).")
+        # Tested on the side it trained on: an agent that learns nothing plays like the random player,
+        # who wins about 29% of its games as O and 58% as X.
+        as_o, words_o = call(CANNOT_LEARN, [c, d], games, ("learning_rate",), first_player="opponent")
+        o_wins = _test(as_o, "win")
+        if o_wins > RANDOM_O_TEST_WINS:
+            raise Fail(f"With learning_rate 0 the agent learns nothing and plays like the random player, so moving "
+                       f"second (as O) it should win about 29% of its test games. In {words_o} it won {o_wins:.0%}, "
+                       "about what the random player wins moving first (58%): the test was played as X. Test the "
+                       "agent on the side it trained on: outcome_shares(agent, seed=seed, first_player=first_player).")
         itself, words_itself = call(QUICK, [a, b], games, opponent="itself")
         if _same(itself[0], first[0]):
-            raise Fail(f"{words_itself} gave the same results for seed {a} as against the random player ({words}). "
+            raise Fail(f"{words_itself} gave the same results for seed {a} as against the random player. "
                        "With opponent=\"itself\" the agent plays against itself: make the training game with "
                        "opponent=agent.")
         if _same(itself[0]["scores"], itself[1]["scores"]):
