@@ -378,3 +378,8 @@ def test_update_messages_speak_of_states_not_squares():
     with pytest.raises(CheckFailed, match="same action in the next state") as failure:
         check_lander_update(same_action_ahead)
     assert "square" not in str(failure.value)
+
+
+def test_boxes_still_none_are_not_done_yet():
+    with pytest.raises(CheckFailed, match="Exercise 3 isn't done yet: CHOSEN is still None"):
+        check_lander_agent(LanderAgent, state_of, to_box, None)

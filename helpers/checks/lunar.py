@@ -20,6 +20,7 @@ import sys
 
 import numpy as np
 
+from helpers.checks import CheckFailed
 from helpers.checks.judge import judged, run_check
 from helpers.checks.mountaincar import check_to_box
 from helpers.checks.mountaincar_q import agent_adapters, greedy_actor
@@ -184,6 +185,10 @@ def check_lander_agent(agent_class, state_of, to_box=None, chosen=None, *, seed:
     __tracebackhide__ = True
     if to_box is not None:
         check_to_box(to_box, seed=seed, exercise=exercise)
+    if chosen is None and to_box is not None:
+        raise CheckFailed(f"{exercise} isn't done yet: CHOSEN is still None. Make it your list of (index, low, "
+                          "high, boxes) and ROWS the product of your numbers of boxes, run their cell, then run "
+                          "this test again.", exercise)
     params = {"seed": int(seed), "chosen": None if chosen is None else _chosen(chosen)}
     run_check("lunar.LanderAgent", params,
               {**agent_adapters(agent_class), "table": _lander_table, "row": _lander_row,
