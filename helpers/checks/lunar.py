@@ -41,18 +41,19 @@ BETTER_THAN_RANDOM = -120
 POSITIVE = 0
 # The trained Q-learning agent's greedy MEDIAN game score must reach this (the median, as a few
 # games that fly off the screen can cost 500 each and swing an average of 20 games by 100).
-# Measured with benchmarks/thresholds_12.py on 2026-12-19 (2 shared cores, load 3 to 6): the reference
-# LanderAgent (162 rows), trained as the lesson's cell trains it (200 games, 17 to 78 s a seed), agent
-# seeds 0-36 (37 seeds; the machine was too loaded for the 100 planned), medians of 20 greedy games:
-#   visible 0-19:      mean -2.3, 5th percentile -72.6, lowest -106.9, below -100 for 1 of 37 seeds
-#   hidden 5000-5019:  mean  0.5, 5th percentile -95.2, lowest -200.9, below -100 for 2 of 37 seeds
-#   fresh (20 a seed): mean -5.5, 5th percentile -92.1, lowest -111.2, below -100 for 1 of 37 seeds
-# A correct answer fails the visible or the hidden test for 2 of 37 agent seeds (30 and 31). Seeds
-# 37-79, measured after (load 3): 4 of 43 more fail (65, 67, 78, 79; seed 65 never learns: medians
-# near -247), so 6 of 80 in all, about 7 in 100: too many for a graded test; the training needs a
-# practice exam (as lesson 08's has) before this threshold can be trusted. The notebook's own agent (seed 0) has medians 130.0 and 59.5. Wrong flyers on the same
+# Measured with benchmarks/thresholds_12.py --seeds 100 on 2026-12-19 (2 shared cores, load 1 to 4):
+# the reference LanderAgent (162 rows), trained as the lesson's cell trains it (200 games; then 20
+# practice games on seeds 100-119, and a new agent while their median is below -50, 3 agents at most),
+# agent seeds 0-99, medians of 20 greedy games:
+#   visible 0-19:      mean 39.2, 5th percentile -74.4, lowest -328.9, below -100 for 1 of 100 seeds
+#   hidden 5000-5019:  mean 42.1, 5th percentile -64.6, lowest  -86.1, below -100 for 0 of 100 seeds
+#   fresh (20 a seed): mean 36.4, 5th percentile -70.1, lowest -188.7, below -100 for 1 of 100 seeds
+# A correct answer fails the visible test for 1 of 100 agent seeds (seed 99, whose three agents all
+# missed the practice bar) and the hidden one for none. 151 agents for the 100 seeds: 41 seeds needed
+# a second agent, 10 a third. (Before the practice exam, 6 of 80 seeds failed.) The notebook's own
+# agent (seed 0) passes its practice at once; its medians are 130.0 and 59.5. Wrong flyers on the same
 # seeds: a random pilot's median -217 (0-19) and -132 (5000-5019); never firing -134.5 and -111.5.
-# (An average of -120 would fail 4 of the 37 seeds: a few flights off the screen cost 500 each.)
+# (An average of -120 would fail more correct answers: a few flights off the screen cost 500 each.)
 TRAINED_TARGET = -100
 # The agent's settings while its parts are checked (the trained agent uses the lesson's own).
 PART_SETTINGS = dict(learning_rate=0.5, discount=0.99, epsilon=1.0, epsilon_decay=0.9, epsilon_min=0.0)
