@@ -38,7 +38,8 @@ c.ClearSolutions.text_stub = "YOUR ANSWER HERE"
 # Seconds one cell may run during autograding before it is interrupted. A student's infinite
 # loop then scores 0 for the tests that need it, and the rest of the notebook still runs.
 # The slowest solution cell takes a few seconds; this leaves room for slow student code and a
-# busy computer. For one run: `nbgrader autograde 03-cartpole-logic --Execute.timeout=300`.
+# busy computer. Each lesson may state a lower limit in its notebook. For one run on a slow computer,
+# twice every limit: `nbgrader autograde 03-cartpole-logic --GuardedExecute.time_factor=2`.
 c.Execute.timeout = 120
 c.Execute.interrupt_on_timeout = True
 
@@ -212,6 +213,7 @@ c.GuardedExecute.max_output_kb = 1024      # output kept per cell, in kB (0: no 
 c.GuardedExecute.max_kernel_restarts = 2   # new kernels after a crash, per notebook
 c.GuardedExecute.seatbelt = True           # keep notebooks out of the course's other files
 c.GuardedExecute.draw_animations = False   # True: graded copies and feedback show the games' GIFs (slower)
+c.GuardedExecute.time_factor = 1           # 2: every cell may run twice its limit (a slow or busy computer)
 # For a class you do not trust: run each notebook in a bubblewrap sandbox (Linux, `apt-get install
 # bubblewrap`) that sees only its own folder, the Python installation and helpers/, with no network.
 # Without bubblewrap, grading stops and says so (c.GuardedExecute.sandbox_fallback = True grades anyway).

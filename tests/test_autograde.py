@@ -336,3 +336,23 @@ def test_a_guard_that_never_answers_with_a_good_signature_counts_as_gone():
     execute._student = "a student"
     execute.kc = _KernelClient(itertools.repeat(ValueError("Invalid Signature: b'0f'")))
     assert execute._kernel_call("__grading_guard__('n')") is None
+
+
+def test_a_slow_computer_gives_every_cell_longer_with_time_factor(tmp_path):
+    from traitlets.config import Config
+
+    release = tmp_path / "release" / "03-lesson"
+    release.mkdir(parents=True)
+    notebook = nbformat.v4.new_notebook(metadata={"grading": {"cell_timeout": 30}})
+    nbformat.write(notebook, release / "03-lesson.ipynb")
+    config = Config()
+    config.CourseDirectory.root = str(tmp_path)
+    config.CourseDirectory.release_directory = "release"
+    limits = {}
+    for factor in (1, 2, 0.5):
+        execute = autograde.GuardedExecute(config=config, timeout=120, time_factor=factor)
+        execute._assignment = "03-lesson"
+        limits[factor] = (execute._lesson_cell_limit("03-lesson"), execute._lesson_cell_limit(None))
+    assert limits == {1: (30, 120), 2: (60, 240), 0.5: (15, 60)}
+    with pytest.raises(ValueError, match="time_factor must be above 0"):
+        autograde.GuardedExecute(config=config, timeout=120, time_factor=0)._lesson_cell_limit(None)

@@ -51,7 +51,7 @@ from nbformat.notebooknode import NotebookNode, from_dict
 from nbgrader import utils as nbutils
 from nbgrader.coursedir import CourseDirectory
 from nbgrader.preprocessors import Execute, NbGraderPreprocessor
-from traitlets import Bool, Integer, List, Unicode
+from traitlets import Bool, Float, Integer, List, Unicode
 
 from helpers.grading.kernel_guard import DEEP_MODULES, PRELOAD, PROTECTED_MODULES
 from helpers.grading import judge_host
@@ -709,6 +709,9 @@ class GuardedExecute(Execute):
     draw_animations = Bool(
         False, help="Draw the lessons' game GIFs in graded copies and feedback. Off, each demo game is still "
                     "played and its score shown, which grades a class a minute or more faster.").tag(config=True)
+    time_factor = Float(
+        1.0, help="Every cell's time limit (c.Execute.timeout and each lesson's own limit) is multiplied by "
+                  "this: 2 on a slow or busy computer gives every cell twice as long.").tag(config=True)
     after_hang_timeout = Integer(
         10, help="Seconds a cell may run once code it uses has run out of time in an earlier cell of the same "
                  "notebook (0: the usual limit). A looping function then costs its first test the full limit "
@@ -903,7 +906,7 @@ class GuardedExecute(Execute):
         (``"grading": {"cell_timeout": 30}``), so a cell that never ends costs seconds, not minutes.
         The release on disk is read, not the hand-in, so a student cannot raise it.
         """
-        limit = self.timeout if self.timeout and self.timeout > 0 else None
+        limit = self._scaled(self.timeout if self.timeout and self.timeout > 0 else None)
         if not (self._assignment and notebook):
             return limit
         coursedir = _coursedir(self.config)
@@ -914,11 +917,19 @@ class GuardedExecute(Execute):
         except (OSError, ValueError, TypeError, AttributeError):
             own = 0
         if own > 0:
-            limit = min(limit, own) if limit else own
+            limit = min(limit, self._scaled(own)) if limit else self._scaled(own)
         return limit
 
+    def _scaled(self, seconds: int | None) -> int | None:
+        if seconds is None:
+            return None
+        if not self.time_factor > 0:
+            raise ValueError(f"c.GuardedExecute.time_factor must be above 0, not {self.time_factor}: 2 gives every "
+                             "cell twice as long, 1 the usual limits.")
+        return max(1, round(seconds * self.time_factor))
+
     def _get_timeout(self, cell):
-        limit = getattr(self, "_cell_limit", None) or (self.timeout if self.timeout and self.timeout > 0 else None)
+        limit = getattr(self, "_cell_limit", None) or self._scaled(self.timeout if self.timeout and self.timeout > 0 else None)
         if cell is not None and self.after_hang_timeout > 0 and self._uses_hung(cell.source):
             limit = min(limit, self.after_hang_timeout) if limit else self.after_hang_timeout
         return limit
