@@ -335,7 +335,7 @@ def learning(agents: list[dict], seeds, games_override: int | None, agent_seeds:
                 played.append(games_played)
                 with helpers.greedy(agent) if hasattr(agent, "epsilon") else contextlib.nullcontext():
                     scores += [helpers.run_episode(env, agent, seed=int(seed)).total_reward for seed in share]
-            row |= {"training_games": median(played), "train_seconds_median": median(seconds), "agent_seeds": trained}
+            row |= {"training_games": round(median(played)), "train_seconds_median": median(seconds), "agent_seeds": trained}
         else:
             scores = helpers.evaluate(env, build_agent(entry["cls"], env, 0), seeds)
         row |= spread(scores)
@@ -601,7 +601,7 @@ def table(report: dict) -> str:
         if "skipped" in r:
             lines.append(f"{r['lesson']:33s}skipped: {r['skipped']}")
             continue
-        trained = f"{r['training_games']:6d}{r['train_seconds_median']:8.2f}" if "training_games" in r else f"{'-':>6s}{'-':>8s}"
+        trained = f"{round(r['training_games']):6d}{r['train_seconds_median']:8.2f}" if "training_games" in r else f"{'-':>6s}{'-':>8s}"
         lines.append(f"{r['lesson'] + ' ' + r['agent']:33s}{r['game']:32s}{r['mean']:8.2f}{r['std']:7.2f}{r['min']:7.1f}"
                      f"{r['max']:7.1f}{r['random']['mean']:8.2f}{str(r['reward_threshold']):>10s}{trained}")
     for b in le["baselines"]:
