@@ -302,9 +302,10 @@ AGENT_SEEDS = 5  # learning agents trained per lesson agent; the fresh seeds are
 TRAINED_BY_THRESHOLD_SCRIPT = {"08-mountain-car-q-learning": "thresholds_08", "12-lunar-lander": "thresholds_12"}
 
 
-def lesson_trainer(lesson: str, games: int):
-    """``train(agent_class, env, seed) -> (agent, games played)``, as the lesson's training cell trains."""
-    if lesson in TRAINED_BY_THRESHOLD_SCRIPT:
+def lesson_trainer(lesson: str, games: int, own_loop: bool = True):
+    """``train(agent_class, env, seed) -> (agent, games played)``, as the lesson's training cell trains
+    (``own_loop``), or ``games`` games of ``helpers.train`` (a smoke run's few games)."""
+    if own_loop and lesson in TRAINED_BY_THRESHOLD_SCRIPT:
         return importlib.import_module(TRAINED_BY_THRESHOLD_SCRIPT[lesson]).train_like_the_lesson
 
     def train(agent_class, env, seed):
@@ -323,7 +324,7 @@ def learning(agents: list[dict], seeds, games_override: int | None, agent_seeds:
         env, row = entry["env"], {"lesson": entry["lesson"], "agent": entry["agent"], "game": game_label(entry["env"])}
         if entry["learns"]:
             games = games_override or entry["games"] or 500
-            train = lesson_trainer(entry["lesson"], games) if not games_override else lesson_trainer("", games)
+            train = lesson_trainer(entry["lesson"], games, own_loop=not games_override)
             scores, seconds, played = [], [], []
             trained = max(1, min(agent_seeds, len(seeds)))
             # a few agents, trained at the lesson's defaults (training is the slow part: 100 agents of

@@ -47,14 +47,20 @@ class TicTacToeAgent:
         self.q = np.zeros((3 ** 9, 9))
         self.rng = np.random.default_rng(seed)
 
+    def key(self, board):  # the pasted functions (agent_using swaps them)
+        return board_key(board)
+
+    def legal(self, mask):
+        return legal_actions(mask)
+
     def moves(self, state):
-        return legal_actions(state == 0)
+        return self.legal(state == 0)
 
     def get_action(self, state):
         legal = self.moves(state)
         if self.rng.random() < self.epsilon:
             return int(self.rng.choice(legal))
-        values = self.q[board_key(state)][legal]
+        values = self.q[self.key(state)][legal]
         best = np.flatnonzero(values == np.max(values))
         return legal[int(self.rng.choice(best))]
 
@@ -62,8 +68,8 @@ class TicTacToeAgent:
         state, action, next_state, reward, terminated = experience
         target = reward
         if not terminated:
-            target += self.discount * np.max(self.q[board_key(next_state)][legal_actions(next_state == 0)])
-        row = self.q[board_key(state)]
+            target += self.discount * np.max(self.q[self.key(next_state)][self.legal(next_state == 0)])
+        row = self.q[self.key(state)]
         row[action] += self.learning_rate * (target - row[action])
 
     def reduce_greediness(self):
@@ -257,23 +263,11 @@ def agent_using(key, legal):
     """The right agent class, but one that uses the pasted ``key`` and ``legal`` functions (as a notebook's does)."""
 
     class Pasted(TicTacToeAgent):
-        def moves(self, state):
-            return legal(state == 0)
+        def key(self, board):
+            return key(board)
 
-        def get_action(self, state):
-            moves = self.moves(state)
-            if self.rng.random() < self.epsilon:
-                return int(self.rng.choice(moves))
-            values = self.q[key(state)][moves]
-            return moves[int(self.rng.choice(np.flatnonzero(values == np.max(values))))]
-
-        def train(self, experience):
-            state, action, next_state, reward, terminated = experience
-            target = reward
-            if not terminated:
-                target += self.discount * np.max(self.q[key(next_state)][legal(next_state == 0)])
-            row = self.q[key(state)]
-            row[action] += self.learning_rate * (target - row[action])
+        def legal(self, mask):
+            return legal(mask)
 
     return Pasted
 

@@ -9,6 +9,8 @@ agent's last game, the one it is scored on, is played here, out of the agent's r
 
 from __future__ import annotations
 
+import functools
+
 import math
 from collections import Counter
 
@@ -92,8 +94,11 @@ def _expected(q, step, lr, gamma) -> float:
     return float(np.average([q[step[0], step[1]], _look_ahead(q, step, gamma)], weights=[1 - lr, lr]))
 
 
-def _q_mistakes(q, step, lr, gamma) -> dict[str, float]:
-    """What the new q[state, action] would be after each usual mistake (each a whole wrong formula)."""
+def _q_mistakes(q, step, lr, gamma, place: str = "square") -> dict[str, float]:
+    """What the new q[state, action] would be after each usual mistake (each a whole wrong formula).
+
+    ``place`` is what the lesson calls the state a row stands for ("square" on the lake).
+    """
     state, action, next_state, reward, terminated = step
     old, best_next = float(q[state, action]), float(np.max(q[next_state]))
     aim = _look_ahead(q, step, gamma)
@@ -114,14 +119,14 @@ def _q_mistakes(q, step, lr, gamma) -> dict[str, float]:
         "so the target is just the reward (nothing is added from the next state)":
             towards(reward + gamma * best_next),
         "it never looks ahead: when terminated is False the game goes on, so the target is "
-        "reward + discount * (best value in the next square), even when the time limit cut the game":
+        f"reward + discount * (best value in the next {place}), even when the time limit cut the game":
             towards(reward),
         "it used min instead of max: the agent expects to take its BEST move next, "
         "so look ahead with np.max(q[next_state])": towards(_look_ahead(q, step, gamma, np.min)),
-        "it used the average of the next square's values instead of the best one (np.max)":
+        f"it used the average of the next {place}'s values instead of the best one (np.max)":
             towards(_look_ahead(q, step, gamma, np.mean)),
         "it forgot the discount: multiply the best next value by discount": towards(_look_ahead(q, step, 1.0)),
-        "it looked ahead at the same action in the next square, q[next_state, action]; "
+        f"it looked ahead at the same action in the next {place}, q[next_state, action]; "
         "use the best action there, np.max(q[next_state])":
             towards(reward + (0.0 if terminated else gamma * float(q[next_state, action]))),
     }
@@ -137,10 +142,10 @@ def _which_mistake(results, mistakes_of) -> str | None:
     return None
 
 
-def _describe_case(name, q, step, lr, gamma) -> str:
+def _describe_case(name, q, step, lr, gamma, place: str = "square") -> str:
     state, action, next_state, reward, terminated = step
     return (f"In {name}: q[{state}, {action}] was {_number(float(q[state, action]))}, reward={_number(reward)}, "
-            f"terminated={terminated}, the next square's values were {np.round(q[next_state], 4).tolist()}, "
+            f"terminated={terminated}, the next {place}'s values were {np.round(q[next_state], 4).tolist()}, "
             f"learning_rate={lr}, discount={gamma}.")
 
 
@@ -168,15 +173,6 @@ class QUpdate(Task):
         return _q_update_cases(seed, count)
 
     def run(self, student):
-        try:
-            return self._run(student)
-        except Fail as failure:
-            if self.place == "square":
-                raise
-            words = str(failure).replace("next square", f"next {self.place}")
-            raise Fail(words.replace("the square and move", f"the {self.place} and move")) from None
-
-    def _run(self, student):
         exercise = self.exercise
         all_cases = self.cases(int(self.params.get("seed", 0)), int(self.params.get("cases", 20)))
         results, unchanged = [], []
@@ -188,14 +184,14 @@ class QUpdate(Task):
             if q is None:
                 raise Fail("Your q_update changed the table it was given into something that is not a "
                            f"{self.shape[0]} x {self.shape[1]} table of numbers. Only change q[state, action].")
-            case = _describe_case(name, q_before, step, lr, gamma)
+            case = _describe_case(name, q_before, step, lr, gamma, self.place)
             changed = np.argwhere(~np.isclose(q, q_before, rtol=0, atol=1e-12))
             if len(changed) == 0 and not _close(expected, float(q_before[state, action])):
                 unchanged.append((case, answer.get("returned"), expected))
             others = [tuple(int(i) for i in cell) for cell in changed if tuple(cell) != (state, action)]
             if others:
                 raise Fail(f"{case} Your q_update also changed q{list(others[0])}, but only q[{state}, {action}] "
-                           "(the square and move just played) should change.")
+                           f"(the {self.place} and move just played) should change.")
             results.append(((q_before, step, lr, gamma), float(q[state, action])))
         should_change = sum(not _close(c[-1], float(c[1][c[2][0], c[2][1]])) for c in all_cases)
         if unchanged and len(unchanged) == should_change:
@@ -213,9 +209,9 @@ class QUpdate(Task):
         if wrong:
             (q_before, step, lr, gamma), got = results[wrong[0]]
             state, action = step[0], step[1]
-            case = _describe_case(all_cases[wrong[0]][0], q_before, step, lr, gamma)
+            case = _describe_case(all_cases[wrong[0]][0], q_before, step, lr, gamma, self.place)
             expected = all_cases[wrong[0]][-1]
-            mistake = _which_mistake(results, _q_mistakes)
+            mistake = _which_mistake(results, functools.partial(_q_mistakes, place=self.place))
             if mistake:
                 raise Fail(f"{case} The new q[{state}, {action}] should be {_number(expected)}, "
                            f"but your q_update made it {_number(got)}: {mistake}.")
