@@ -34,7 +34,7 @@ def _answer_frame(error: BaseException):
     return frame.f_code.co_name, line, code
 
 
-def stopped_message(error: BaseException, exercise: str) -> str | None:
+def stopped_message(error: BaseException, exercise: str | None = None) -> str | None:
     """What a demo says when a student's answer stops it, or None when the error is not the answer's."""
     from helpers.wrappers import InvalidActionError
 
@@ -46,8 +46,9 @@ def stopped_message(error: BaseException, exercise: str) -> str | None:
         what += f"\n   line {line} {where}: {code}" if code else ""
     elif not isinstance(error, InvalidActionError):
         return None
-    return (f"❌ This cell stopped because of your {exercise} answer: {what}\n"
-            f"→ Fix it in the {exercise} cell (its check says more), run that cell, then run this one again.")
+    whose, where = (f"your {exercise} answer", f"the {exercise} cell") if exercise else ("your answer above", "its cell")
+    return (f"❌ This cell stopped because of {whose}: {what}\n"
+            f"→ Fix it in {where} (its check says more), run that cell, then run this one again.")
 
 
 @contextlib.contextmanager

@@ -29,7 +29,7 @@ from typing import Sequence
 import numpy as np
 from PIL import Image
 
-from helpers.demos import not_done_message
+from helpers.demos import not_done_message, stopped_message
 from helpers.episodes import EpisodeResult, run_episode
 
 GIF_WIDTH = 480  # pixels: big enough to see the pole's angle or the lake's holes from a desk
@@ -236,6 +236,12 @@ def show_episode(
                                  width=width)
     except NotImplementedError:  # the student's agent is still a stub
         print(not_done_message())
+        return None
+    except Exception as error:  # the student's agent raised, or chose an action the game refuses
+        message = stopped_message(error)
+        if message is None:
+            raise
+        print(message)
         return None
     if fps is None:
         kept = 1 if len(frames) < 2 else max(1, round(result.steps / (len(frames) - 1)))

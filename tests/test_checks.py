@@ -166,6 +166,12 @@ def shell():
     InteractiveShell.clear_instance()
 
 
+def hc_failure():
+    from helpers.checks import CheckFailed
+
+    return CheckFailed
+
+
 def run_in(shell, source):
     return shell.run_cell(source, store_history=True)  # as a kernel runs a cell: In[...] keeps it
 
@@ -209,8 +215,8 @@ def test_a_checker_adds_the_note_to_its_verdict(shell, capsys):
     run_in(shell, "x = 2 +")
     run_in(shell, "check_it(x)")
     out = capsys.readouterr().out
-    assert "x is 1." in out and "tested what `x` held from an earlier run" in out  # passed on the old x, and says so
+    assert out.index("tested what `x` held from an earlier run") < out.index("x is 1.")  # said before the ✅
     run_in(shell, "x = 3")
     run_in(shell, "x = 1 +")
     failed = run_in(shell, "check_it(x)")
-    assert "tested what `x` held from an earlier run" in str(failed.error_in_exec)
+    assert isinstance(failed.error_in_exec, hc_failure()) and "tested what `x` held" in capsys.readouterr().out

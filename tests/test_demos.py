@@ -49,3 +49,11 @@ def test_needs_is_silent_when_the_work_is_done(capsys):
     with helpers.needs("Exercise 2"):
         value = 3
     assert value == 3 and capsys.readouterr().out == ""
+
+
+def test_show_episode_names_an_action_the_game_refuses_without_a_traceback(shell, capsys):
+    shell("import helpers\ndef pilot(state):\n    return 2.0\n")
+    result = shell("helpers.show_episode(helpers.make('CartPole-v1'), pilot, seed=0)")
+    out = capsys.readouterr().out
+    assert result.success, result.error_in_exec
+    assert "because of your answer above: CartPole-v1: your agent returned 2.0" in out and "Traceback" not in out

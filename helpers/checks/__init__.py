@@ -140,6 +140,10 @@ def checker(function):
     def run_check(*args, **kwargs):
         __tracebackhide__ = True
         global _depth
+        if _depth == 0:  # said first, so the verdict below is read with it in mind
+            note = stale_answer_note()
+            if note:
+                print(note)
         _depth += 1
         try:
             result = function(*args, **kwargs)
@@ -151,16 +155,9 @@ def checker(function):
                     failure.exercise = bound.arguments.get("exercise")
                 except TypeError:
                     pass
-            note = stale_answer_note() if _depth == 1 else ""
-            if note:
-                failure.args = (f"{failure}\n{note}",)
             raise failure.with_traceback(None) from None
         finally:
             _depth -= 1
-        if _depth == 0:
-            note = stale_answer_note()
-            if note:
-                print(note)
         return result
 
     return run_check
