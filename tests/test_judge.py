@@ -286,6 +286,37 @@ def test_the_judge_process_gets_a_clean_environment(monkeypatch, tmp_path):
     run_check("setup.AverageScore", {"cases": [[4]]}, {"average_score": lambda s: 4.0}, "Exercise 1")
 
 
+@pytest.mark.skipif(os.name == "nt", reason="process groups")
+def test_a_kernel_stops_at_once_and_its_judge_with_it(tmp_path):
+    """ipykernel's shutdown signals every child in its process group and waits until none is
+    left, which an unreaped judge made last 5 s: the judge has a session of its own, and ends
+    when the process that started it does."""
+    import subprocess
+
+    import psutil
+    from ipykernel.kernelbase import Kernel
+
+    run_check("setup.AverageScore", {"cases": [[1, 2]]}, {"average_score": lambda s: 1.5}, "Exercise 1")
+    pid = judge._LOCAL["process"].pid
+    assert pid not in [p.pid for p in Kernel._process_children(None)]  # what the shutdown waits for
+
+    script = ("from helpers.checks.judge import run_check, _LOCAL\n"
+              "run_check('setup.AverageScore', {'cases': [[1]]}, {'average_score': lambda s: 1}, 'Exercise 1')\n"
+              "print(_LOCAL['process'].pid)\n")
+    done = subprocess.run([sys.executable, "-c", script], capture_output=True, text=True, timeout=60)
+    orphan = int(done.stdout.split()[-1])
+    deadline = time.monotonic() + 30
+    while time.monotonic() < deadline:
+        try:
+            if psutil.Process(orphan).status() == psutil.STATUS_ZOMBIE:
+                break
+        except psutil.NoSuchProcess:
+            break
+        time.sleep(0.1)
+    else:
+        pytest.fail("the judge kept running after the process that started it had ended")
+
+
 def test_round_trips_are_fast(capsys):
     run_check("setup.AverageScore", {"cases": [[1]]}, {"average_score": lambda s: 1}, "Exercise 1")  # warm
     cases = [[float(i)] for i in range(500)]

@@ -415,8 +415,12 @@ def _local_judge():
     import tempfile
 
     errors = tempfile.TemporaryFile()
+    # A session of its own: the kernel's shutdown signals every child in its process group and waits
+    # until none is left, which a judge it never reaps made last 5 s. The judge ends when its stdin
+    # closes, as it does when the kernel stops or restarts.
     process = subprocess.Popen(_judge_command(), stdin=subprocess.PIPE, stdout=subprocess.PIPE, stderr=errors,
-                               env=_clean_environment(), cwd=_ROOT, close_fds=True)
+                               env=_clean_environment(), cwd=_ROOT, close_fds=True,
+                               start_new_session=os.name != "nt")
     _LOCAL.update(process=process, errors=errors, channel=PipeChannel(process.stdout, process.stdin))
     return _LOCAL["channel"]
 
