@@ -8,9 +8,11 @@ taken square, or after the game is over, is refused with a message saying what t
 The game underneath is the course's ``TicTacToe-v0`` (:class:`helpers.envs.TicTacToeEnv`), with
 you as its agent, so the board, the rules and the opponents are exactly the ones agents train on.
 
-With ``values=`` a small number (or word) is written under each empty square: for example what
-an agent thinks each square is worth. The function gets the board the way the opponent sees it
-(its marks 1, yours 2) and returns 9 values; ``None`` leaves a square blank.
+With ``values=`` a small number (or word) is written under the squares: what an agent thinks each
+square is worth. By default they are the opponent's values on the board where it last chose a
+move, the square it took included: the function gets that board the way the opponent saw it (its
+marks 1, yours 2) and returns 9 values; ``None`` leaves a square blank. With ``values_for="you"``
+they are for the board in front of you, from your side: what the function would play in your place.
 
 >>> board = Board(opponent=lambda cells: 8 if cells[8] == 0 else 6, seed=0)  # it likes the corners
 >>> board.buttons[4].click()  # the centre
@@ -19,9 +21,9 @@ an agent thinks each square is worth. The function gets the board the way the op
 >>> board.buttons[4].click()  # taken: refused
 >>> board.message
 'Square 4 is taken already. Choose an empty square.'
->>> labelled = Board(values=lambda cells: [float(i) for i in range(9)])
->>> labelled.labels[0].value
-'0'
+>>> labelled = Board(opponent=lambda cells: 8, first="opponent", values=lambda cells: [float(i) for i in range(9)])
+>>> [labelled.labels[i].value for i in (0, 8)]  # on the empty board it chose 8, its largest value
+['0', '<b>8</b>']
 """
 
 from __future__ import annotations
@@ -41,6 +43,9 @@ FIRST = {"you": "agent", "opponent": "opponent", "random": "random"}
 VALUE_SIDES = ("opponent", "you")
 _CELL = "72px"  # a square button, and its column of the grid
 _LABEL = "28px"  # the strip under a square for its value: one line of an HTML widget
+# An empty square's text: a button in the browser redraws its text only when the new text is not
+# empty, so "" left the last game's marks on the squares after New game.
+NO_MARK = "\u00a0"
 
 
 def _hex(colour: tuple[int, int, int]) -> str:
@@ -56,10 +61,12 @@ class Board:
             from its own side: its marks as 1, yours as 2, like an agent in ``TicTacToe-v0``.
         first: who moves first (and plays X): ``"you"`` (default), ``"opponent"`` or ``"random"``
             (decided again at every new game).
-        values: optional function ``values(board) -> 9 values`` written under the empty squares
-            (numbers are rounded; the largest one is shown in bold). Called after every move.
-        values_for: whose view of the board ``values`` gets: ``"opponent"`` (default: its marks
-            are 1) or ``"you"`` (your marks are 1).
+        values: optional function ``values(board) -> 9 values`` written under the squares that
+            were empty (numbers are rounded; the largest one is shown in bold). Called after every move.
+        values_for: ``"opponent"`` (default): the values of the board on which the opponent last
+            chose a move, from its side (its marks are 1), so they show why it played where it did;
+            blank until it has moved. ``"you"``: the values of the board in front of you, from your
+            side (your marks are 1).
         seed: seeds the first game (the random opponent's moves), so a demo repeats exactly.
         exercise: named in the message shown while the opponent is an unfinished exercise.
 
@@ -96,12 +103,13 @@ class Board:
         self._seed = seed
         self.outcome: str | None = None
         self.error: BaseException | None = None
+        self._chosen_on: np.ndarray | None = None  # the board (your side) on which the opponent last moved
         self.message = ""
         self._playing = False
         self._stopped = False  # the opponent failed: this game cannot go on
 
         self.buttons = [
-            widgets.Button(description="", tooltip=f"square {i}",
+            widgets.Button(description=NO_MARK, tooltip=f"square {i}",
                            layout=widgets.Layout(width=_CELL, height=_CELL, margin="0"),
                            style={"font_size": "28px", "font_weight": "bold"})
             for i in range(9)
@@ -131,16 +139,19 @@ class Board:
     def new_game(self) -> None:
         """Clear the board and start a game (the opponent moves first if it is its turn)."""
         seed, self._seed = self._seed, None  # only the first game is seeded: later ones differ
-        self.outcome, self.error = None, None
+        self.outcome, self.error, self._chosen_on = None, None, None
         self._playing, self._stopped = False, False
         ok = self._opponent_turn(lambda: self.env.reset(seed=seed))
         if ok is None:
             return
         self._playing = True
         _, info = ok
+        self._remember_choice(info)
         you = info["agent_mark"]
         started = ("You play X and move first." if you == "X"
                    else f"The opponent (X) started in square {info['opponent_action']}. You play O.")
+        if you == "X" and self.values is not None and self.values_for == "opponent":
+            started += " The numbers appear when the opponent has moved: its values for each square."
         self._refresh(f"{started} Click an empty square.")
 
     def play(self, square: int) -> bool:
@@ -166,6 +177,7 @@ class Board:
             return False
         _, _, terminated, _, info = result
         replied = info["opponent_action"]
+        self._remember_choice(info)
         if terminated:
             self._playing = False
             self.outcome = info["outcome"]
@@ -175,6 +187,12 @@ class Board:
         else:
             self._refresh(f"You played {square}; the opponent played {replied}. Your turn.")
         return True
+
+    def _remember_choice(self, info: dict) -> None:
+        square = info.get("opponent_action")
+        if square is not None:  # it moved: the board it chose on is this one without its new mark
+            self._chosen_on = self.env._board.copy()
+            self._chosen_on[square] = EMPTY
 
     def _opponent_turn(self, move):
         """Run ``move`` (a reset or a step, in which the opponent may move); show its errors."""
@@ -205,7 +223,7 @@ class Board:
 
     def _marks(self) -> dict[int, str]:
         you_x = self.env._agent_first
-        return {MINE: "X" if you_x else "O", EMPTY: ""} | {2: "O" if you_x else "X"}
+        return {MINE: "X" if you_x else "O", EMPTY: NO_MARK} | {2: "O" if you_x else "X"}
 
     def _refresh(self, text: str, colour: str | None = None) -> None:
         marks = self._marks()
@@ -218,10 +236,12 @@ class Board:
         self._say(text + trouble, colour)
 
     def _show_values(self) -> str:
-        """Write ``values`` under the empty squares; return a warning for the status line, or ""."""
+        """Write ``values`` under the squares empty on the board they are for (and not yours now);
+        return a warning for the status line, or ""."""
         shown, trouble = [""] * 9, ""
-        if self.values is not None:
-            view = self.env._board if self.values_for == "you" else _SWAP[self.env._board]
+        board = self.env._board if self.values_for == "you" else self._chosen_on
+        if self.values is not None and board is not None:
+            view = board if self.values_for == "you" else _SWAP[board]
             try:
                 given = list(self.values(view.copy()))
                 if len(given) != 9:
@@ -233,13 +253,14 @@ class Board:
                 self.error, given = error, [None] * 9
                 trouble = (f"<br>⚠️ values stopped with <code>{html.escape(type(error).__name__)}: "
                            f"{html.escape(str(error))}</code>")
-            numbers = {i: float(v) for i, v in enumerate(given) if self.env._board[i] == EMPTY
+            numbers = {i: float(v) for i, v in enumerate(given) if board[i] == EMPTY
                        and isinstance(v, (int, float, np.integer, np.floating)) and not isinstance(v, bool)
                        and np.isfinite(v)}
-            best = max(numbers.values()) if numbers else None
+            # all equal (a board it never learned about: all 0), nothing is "the largest"
+            best = max(numbers.values()) if len(set(numbers.values())) > 1 else None
             for i, v in enumerate(given):
-                if self.env._board[i] != EMPTY or v is None:
-                    continue
+                if board[i] != EMPTY or v is None or self.env._board[i] == MINE:
+                    continue  # taken then, or yours since (your last move ended the game)
                 text = f"{numbers[i]:.3g}" if i in numbers else html.escape(str(v))
                 shown[i] = f"<b>{text}</b>" if i in numbers and numbers[i] == best else text
         for label, text in zip(self.labels, shown):

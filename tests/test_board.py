@@ -8,7 +8,7 @@ import pytest
 from PIL import Image
 
 import helpers.board
-from helpers.board import Board
+from helpers.board import NO_MARK, Board
 from helpers.envs.tictactoe import LINES
 
 
@@ -42,7 +42,7 @@ def test_it_is_a_widget_with_nine_squares_a_status_line_and_a_new_game_button():
     assert "application/vnd.jupyter.widget-view+json" in board._repr_mimebundle_()
     assert board.cells == [0] * 9 and board.outcome is None
     assert "Click an empty square" in board.message
-    assert [b.description for b in board.buttons] == [""] * 9
+    assert [b.description for b in board.buttons] == [NO_MARK] * 9
     assert all(label.layout.display == "none" for label in board.labels)  # no values: no label strip
 
 
@@ -52,7 +52,7 @@ def test_a_whole_game_won_by_clicking():
         board.buttons[square].click()
         assert board.outcome is None and "Your turn" in board.message
     assert board.cells == [1, 1, 0, 2, 2, 0, 0, 0, 0]
-    assert [b.description for b in board.buttons[:5]] == ["X", "X", "", "O", "O"]
+    assert [b.description for b in board.buttons[:5]] == ["X", "X", NO_MARK, "O", "O"]
     board.buttons[2].click()
     assert board.outcome == "win" and "You win" in board.message
 
@@ -102,6 +102,8 @@ def test_a_click_after_the_game_is_refused_until_new_game():
     assert board.cells[8] == 0
     board.new_game_button.click()
     assert board.cells == [0] * 9 and board.outcome is None
+    # a button in the browser redraws only a text that is not empty: "" would leave the old marks on screen
+    assert all(b.description == NO_MARK and NO_MARK.strip() == "" for b in board.buttons)
     assert board.play(8) is True
 
 
@@ -148,7 +150,7 @@ def test_an_agent_can_be_the_opponent():
     assert board.cells[0] == 2
 
 
-def test_values_are_shown_under_empty_squares_from_the_opponents_side():
+def test_values_are_the_opponents_on_the_board_where_it_chose():
     seen = []
 
     def values(board):
@@ -157,25 +159,52 @@ def test_values_are_shown_under_empty_squares_from_the_opponents_side():
 
     board = Board(opponent=scripted(8, 7), values=values)
     assert all(label.layout.display is None for label in board.labels)
-    assert [label.value for label in board.labels] == ["0", "0.1", "0.2", "0.3", "0.4", "0.5", "0.6", "0.7",
-                                                       "<b>0.8</b>"]
+    assert [label.value for label in board.labels] == [""] * 9 and seen == []  # it has not moved yet
+    assert "numbers appear when the opponent has moved" in board.message
     board.buttons[0].click()
-    assert seen[-1] == [2, 0, 0, 0, 0, 0, 0, 0, 1]  # the opponent's marks are 1
-    assert board.labels[0].value == "" and board.labels[8].value == ""  # taken squares have none
-    assert board.labels[7].value == "<b>0.7</b>"  # the best empty square is bold
+    assert seen[-1] == [2, 0, 0, 0, 0, 0, 0, 0, 0]  # what it saw before its reply; its marks are 1
+    assert board.labels[0].value == ""  # taken on that board
+    assert board.labels[8].value == "<b>0.8</b>"  # the square it took: its largest value, bold
+    assert board.labels[7].value == "0.7"
+    board.buttons[1].click()
+    assert seen[-1] == [2, 2, 0, 0, 0, 0, 0, 0, 1]
+    assert board.labels[8].value == "" and board.labels[7].value == "<b>0.7</b>"
+
+
+def test_values_of_an_agent_that_moves_first_show_its_choice():
+    centre_then_first_empty = lambda b: 4 if b[4] == 0 else first_empty(b)  # noqa: E731
+    board = Board(opponent=centre_then_first_empty, first="opponent",
+                  values=lambda b: [float(b.sum())] * 4 + [9.0] + [0.0] * 4)
+    assert board.cells[4] == 2 and board.labels[4].value == "<b>9</b>"  # chosen on the empty board
+    board.buttons[8].click()  # it answers in square 0, on a board with its 4 (1) and your 8 (2)
+    assert board.labels[0].value == "<b>3</b>" and board.labels[4].value == "" and board.labels[8].value == ""
+    board.new_game()
+    assert board.labels[4].value == "<b>9</b>" and board.labels[0].value == "0"  # a new game, a new choice
 
 
 def test_values_for_you_and_blanks_and_words():
-    board = Board(opponent=scripted(8), values=lambda b: [None, "win!"] + [b[0]] * 7, values_for="you")
+    board = Board(opponent=scripted(8), values=lambda b: [None, "win!", b[0]] + [0] * 6, values_for="you")
     board.buttons[0].click()
     assert board.labels[0].value == "" and board.labels[1].value == "win!"
-    assert board.labels[2].value == "<b>1</b>"  # b[0] is your mark: 1
+    assert board.labels[2].value == "<b>1</b>" and board.labels[3].value == "0"  # b[0] is your mark: 1
+
+
+def test_equal_values_are_not_bold_and_your_winning_square_has_none():
+    board = Board(opponent=scripted(8, 7), values=lambda b: [0.0] * 9)  # a board it never learned: all 0
+    board.buttons[0].click()
+    assert [label.value for label in board.labels if label.value] == ["0"] * 8  # nothing is the largest
+    board = Board(opponent=scripted(3, 4), values=lambda b: [9.0 if i == 4 else float(i) for i in range(9)])
+    for square in (0, 1, 2):  # your third click wins: the numbers stay those of its last choice (square 4)
+        board.buttons[square].click()
+    assert board.outcome == "win" and board.labels[4].value == "<b>9</b>"
+    assert board.labels[2].value == ""  # empty when it chose, but yours now
 
 
 def test_values_that_fail_are_reported_but_the_game_goes_on():
-    board = Board(opponent=scripted(8), values=lambda b: [1, 2])
-    assert "should give 9" in board.message
+    board = Board(opponent=scripted(8, 7), values=lambda b: [1, 2])
     assert board.play(0) is True and board.cells[8] == 2
+    assert "should give 9" in board.message
+    assert board.play(1) is True and board.cells[7] == 2
 
 
 def test_an_unfinished_opponent_is_waited_for_politely():

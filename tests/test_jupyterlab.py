@@ -353,6 +353,13 @@ def play_on_the_board(tab, name: str) -> None:
     scrolling = tab.evaluate(SCROLLING_WIDGET_BOXES_JS)
     assert not scrolling, f"{name}: board squares show scrollbars ({scrolling})"
     screenshot(tab, area, f"{name}-1-untouched-board-game-played")
+    area.locator("button", has_text="New game").click()
+    text = said(text)
+    marks = [square(i).inner_text().strip() for i in range(9)]
+    taken = [i for i in range(9) if "taken" in (square(i).get_attribute("title") or "")]
+    assert [m for i, m in enumerate(marks) if i not in taken] == [""] * (9 - len(taken)) and len(taken) <= 1, (
+        f"{name}: after New game the squares still show the last game's marks: {marks}")
+    screenshot(tab, area, f"{name}-2-untouched-board-new-game")
 
 
 def untouched_run_problems(name: str, cells: list[dict]) -> list[str]:
