@@ -2,7 +2,7 @@
 
 Run from the repository root:
 
-    python benchmarks/course.py            # everything (about 10 minutes on 2 cores)
+    python benchmarks/course.py            # everything (about 13 minutes on 2 cores)
     python benchmarks/course.py --json     # the same figures as JSON
     python benchmarks/course.py --smoke    # a few steps of each part (seconds: proves it runs)
 
@@ -50,10 +50,10 @@ from helpers.envs.tictactoe import perfect_policy
 sys.path.insert(0, str(Path(__file__).resolve().parent))
 from solutions import REPO, reference_answers  # noqa: E402
 
-GAMES = ["CartPole-v1", "MountainCar-v0", "FrozenLake-v1", "TicTacToe-v0", "LunarLander-v3"]
+GAMES = ["CartPole-v1", "MountainCar-v0", "MountainCarContinuous-v0", "FrozenLake-v1", "TicTacToe-v0", "LunarLander-v3"]
 # Steps per timed repeat: about a tenth of a second of play each (LunarLander is 15x slower).
-STEPS = {"CartPole-v1": 4000, "MountainCar-v0": 4000, "FrozenLake-v1": 4000, "TicTacToe-v0": 2000,
-         "LunarLander-v3": 600}
+STEPS = {"CartPole-v1": 4000, "MountainCar-v0": 4000, "MountainCarContinuous-v0": 4000, "FrozenLake-v1": 4000,
+         "TicTacToe-v0": 2000, "LunarLander-v3": 600}
 EVAL_SEEDS = range(7000, 7100)  # no test, check or threshold uses these seeds
 TARGETS = {"helpers.make": 0.9, "loop": 0.85, "reference agent loop": 0.6, "course seconds": 300,
            "hand-in seconds": 30, "class seconds": 300, "gif MB": 1.0, "page MB": 3.0}
@@ -89,6 +89,18 @@ def lesson_env(lesson: str, namespace: dict) -> gym.Env | None:
         if found:
             return eval(found.group(1), {"helpers": helpers})  # the lesson's own code, from this repo
     return None
+
+
+def other_envs(lesson: str) -> list[gym.Env]:
+    """The lesson's other games: each ``helpers.make(...)`` of its cells whose arguments are plain values."""
+    nb = nbformat.read(REPO / "solutions" / lesson / f"{lesson}.ipynb", as_version=4)
+    calls = dict.fromkeys(m for cell in nb.cells if cell.cell_type == "code"
+                          for m in re.findall(r"helpers\.make\([^()]*\)", cell.source))
+    envs = []
+    for call in calls:
+        with contextlib.suppress(Exception):  # a name from the lesson (opponent=agent): not a plain game
+            envs.append(eval(call, {"__builtins__": {}, "helpers": helpers}))  # the lesson's own code, from this repo
+    return envs
 
 
 def default_games(lesson: str) -> int | None:
@@ -134,15 +146,21 @@ def reference_agents() -> list[dict]:
             found.append({"lesson": lesson, "skipped": "no env = helpers.make(...) in the lesson"})
             continue
         for name, cls in classes.items():
-            try:
-                with contextlib.redirect_stdout(io.StringIO()):
-                    build_agent(cls, env, 0)
-            except Exception as error:  # an agent for another game of the lesson (06's continuous one)
+            agent_env, error = None, None
+            for candidate in [env] + [e for e in other_envs(lesson) if e.spec.id != env.spec.id]:
+                try:  # an agent for another game of the lesson (06's continuous one) is made for that game
+                    with contextlib.redirect_stdout(io.StringIO()):
+                        build_agent(cls, candidate, 0)
+                    agent_env = candidate
+                    break
+                except Exception as failure:
+                    error = error or failure
+            if agent_env is None:
                 found.append({"lesson": lesson, "agent": name,
                               "skipped": f"cannot be made for {env.spec.id}: {error!r}"[:200]})
                 continue
             learns = callable(getattr(cls, "train", None)) and callable(getattr(cls, "reduce_greediness", None))
-            found.append({"lesson": lesson, "agent": name, "cls": cls, "env": env, "learns": learns,
+            found.append({"lesson": lesson, "agent": name, "cls": cls, "env": agent_env, "learns": learns,
                           "games": default_games(lesson) if learns else None})
     return found
 
@@ -241,7 +259,12 @@ def overhead(repeats: int, scale: float, agents: list[dict]) -> dict:
     for game in GAMES:
         steps = max(20, int(STEPS[game] * scale))
         plain, course = gym.make(game, render_mode="rgb_array"), helpers.make(game)
-        actions = np.random.default_rng(0).integers(course.action_space.n, size=steps).tolist()
+        space = course.action_space
+        if isinstance(space, gym.spaces.Discrete):
+            actions = np.random.default_rng(0).integers(space.n, size=steps).tolist()  # Python ints, as agents give
+        else:  # a push: float32 arrays, as the space makes them
+            space.seed(0)
+            actions = [space.sample() for _ in range(steps)]
 
         def replay():  # the same actions, in the same order, for every variant
             cycle = itertools.cycle(actions)
@@ -262,7 +285,8 @@ def overhead(repeats: int, scale: float, agents: list[dict]) -> dict:
             continue
         steps = max(20, int(STEPS.get(entry["env"].spec.id, 2000) * scale))
         plain = bare_copy(entry["env"])
-        idle = lambda state: 0  # noqa: E731 (does nothing: always the first action)
+        nothing = 0 if isinstance(plain.action_space, gym.spaces.Discrete) else np.zeros(plain.action_space.shape, plain.action_space.dtype)
+        idle = lambda state, nothing=nothing: nothing  # noqa: E731 (does nothing: always action 0, or a push of 0)
         variants = {"gymnasium loop": lambda: bare_loop(plain, idle, steps),
                     "reference agent": lambda e=entry: agent_loop(e, steps)}
         result = interleaved(variants, repeats)
@@ -296,7 +320,7 @@ def tictactoe_rates(agent, seeds) -> dict:
         "games": len(outcomes)}
 
 
-AGENT_SEEDS = 5  # learning agents trained per lesson agent; the fresh seeds are shared out among them
+AGENT_SEEDS = 3  # learning agents trained per lesson agent; the fresh seeds are shared out among them
 # Lessons whose training cell is more than one helpers.train call (a practice exam, a new agent when
 # one fails it): the same loop is in their threshold script, and the benchmark trains with it.
 TRAINED_BY_THRESHOLD_SCRIPT = {"08-mountain-car-q-learning": "thresholds_08", "12-lunar-lander": "thresholds_12"}
@@ -455,8 +479,12 @@ def with_cells(nb, new: dict[str, str]):
 def grading(chosen: list[str], hand_ins: int, class_lesson: str | None, class_size: int, workdir: Path) -> dict:
     grader = Grader(workdir / "course")
     rows = []
+    if set(chosen) == set(lessons()):  # one call makes every lesson's release (each call starts nbgrader: 2-3 s)
+        grader.nbgrader("generate_assignment", "--force", "--CourseDirectory.assignment_id=*")
+    else:
+        for lesson in chosen:
+            grader.nbgrader("generate_assignment", lesson, "--force")
     for lesson in chosen:
-        grader.nbgrader("generate_assignment", lesson, "--force")
         for k in range(hand_ins):
             grader.submit(f"{lesson}-solved-{k}", lesson, source(lesson))
         seconds = grader.nbgrader("autograde", lesson)
@@ -581,41 +609,47 @@ def table(report: dict) -> str:
     lines = [f"Course benchmark, {report['meta']['date']}, {report['meta']['machine']}"
              + (" (SMOKE: a few steps only)" if report["meta"]["smoke"] else "")]
     o = report["overhead"]
+    game_width = max([len(r["game"]) for r in o["games"]] + [4]) + 2
     lines += ["", f"1. Overhead: steps/s, medians of {o['repeats']} interleaved repeats; ratios are medians of paired runs",
-              f"{'game':16s}{'gymnasium':>11s}{'helpers':>10s}{'ratio':>7s}{'run_episode':>13s}{'ratio':>7s}{'train':>9s}{'ratio':>7s}"]
+              f"{'game':{game_width}s}{'gymnasium':>11s}{'helpers':>10s}{'ratio':>7s}{'run_episode':>13s}{'ratio':>7s}{'train':>9s}{'ratio':>7s}"]
     for r in o["games"]:
         s = r["steps_per_s"]
-        lines.append(f"{r['game']:16s}{s['gymnasium.make']:11.0f}{s['helpers.make']:10.0f}{r['make_ratio']:7.2f}"
+        lines.append(f"{r['game']:{game_width}s}{s['gymnasium.make']:11.0f}{s['helpers.make']:10.0f}{r['make_ratio']:7.2f}"
                      f"{s['run_episode']:13.0f}{r['run_episode_ratio']:7.2f}{s['train']:9.0f}{r['train_ratio']:7.2f}")
     lines.append("  (run_episode and train against an env.step loop on helpers.make; same actions in every column)")
-    lines.append("  Reference agents through helpers against a bare gymnasium.make loop that always plays 0:")
+    lines.append("  Reference agents through helpers against a bare gymnasium.make loop that always plays 0 (or pushes 0):")
     for r in o["reference_agents"]:
         s = r["steps_per_s"]
         lines.append(f"  {r['lesson']} {r['agent']} on {r['game']}: {s['reference agent']:.0f} steps/s, "
                      f"{r['ratio']:.2f} of a bare loop ({s['gymnasium loop']:.0f})")
     le = report["learning"]
+    named = [r for r in le["agents"] if "skipped" not in r]
+    who = max([len(r["lesson"] + " " + r["agent"]) for r in named] + [len(b["player"]) for b in le["baselines"]] + [14]) + 2
+    where = max([len(r["game"]) for r in named] + [len(b["game"]) for b in le["baselines"]] + [4]) + 2
+    wide = max([len(lesson) for lesson in report["meta"]["lessons"]] + [3]) + 2  # a lesson's name in parts 3-5
     lines += ["", f"2. Learning: seeds {le['seeds']} (never used for tuning or grading); a learning agent: "
-              f"{AGENT_SEEDS} agents trained, each playing its share of the seeds; train s: median per agent",
-              f"{'lesson / agent':33s}{'game':32s}{'mean':>8s}{'std':>7s}{'min':>7s}{'max':>7s}{'random':>8s}"
+              f"{max([r.get('agent_seeds', 0) for r in le['agents']] + [0]) or AGENT_SEEDS} agents trained, "
+              "each playing its share of the seeds; train s: median per agent",
+              f"{'lesson / agent':{who}s}{'game':{where}s}{'mean':>8s}{'std':>7s}{'min':>7s}{'max':>7s}{'random':>8s}"
               f"{'threshold':>10s}{'games':>6s}{'train s':>8s}"]
     for r in le["agents"]:
         if "skipped" in r:
-            lines.append(f"{r['lesson']:33s}skipped: {r['skipped']}")
+            lines.append(f"{r['lesson'] + ' ' + r.get('agent', ''):{who}s}skipped: {r['skipped']}")
             continue
         trained = f"{round(r['training_games']):6d}{r['train_seconds_median']:8.2f}" if "training_games" in r else f"{'-':>6s}{'-':>8s}"
-        lines.append(f"{r['lesson'] + ' ' + r['agent']:33s}{r['game']:32s}{r['mean']:8.2f}{r['std']:7.2f}{r['min']:7.1f}"
-                     f"{r['max']:7.1f}{r['random']['mean']:8.2f}{str(r['reward_threshold']):>10s}{trained}")
+        lines.append(f"{r['lesson'] + ' ' + r['agent']:{who}s}{r['game']:{where}s}{r['mean']:8.2f}{r['std']:7.2f}{r['min']:7.1f}"
+                     f"{r['max']:7.1f}{r['random']['mean']:8.2f}{str(r['reward_threshold'] if r['reward_threshold'] is not None else '-'):>10s}{trained}")
     for b in le["baselines"]:
-        lines.append(f"{b['player']:33s}{b['game']:32s}{b['mean']:8.2f}{b['std']:7.2f}{b['min']:7.1f}{b['max']:7.1f}"
-                     f"{'':8s}{str(b['reward_threshold']):>10s}")
+        lines.append(f"{b['player']:{who}s}{b['game']:{where}s}{b['mean']:8.2f}{b['std']:7.2f}{b['min']:7.1f}{b['max']:7.1f}"
+                     f"{'':8s}{str(b['reward_threshold'] if b['reward_threshold'] is not None else '-'):>10s}")
     for name, r in le["tictactoe"].items():
         lines.append(f"  tic-tac-toe, {name} (first player, {r['games']} games): "
                      f"wins {r['win']:.1%}, draws {r['draw']:.1%}, losses {r['loss']:.1%}, illegal {r['illegal']:.1%}")
     nb = report["notebooks"]
     lines += ["", "3. Solution notebooks, run top to bottom with nbclient"]
-    lines += [f"  {r['lesson']:24s}{r['seconds']:7.1f} s" + (f"  ({r['errors']} error outputs)" if r["errors"] else "")
+    lines += [f"  {r['lesson']:{wide}s}{r['seconds']:7.1f} s" + (f"  ({r['errors']} error outputs)" if r["errors"] else "")
               for r in nb["lessons"]]
-    lines.append(f"  {'all':24s}{nb['total_seconds']:7.1f} s")
+    lines.append(f"  {'all':{wide}s}{nb['total_seconds']:7.1f} s")
     g = report.get("grading", {})
     lines += ["", "4. Grading, nbgrader autograde (wall time of one call / hand-ins in it)"]
     if "skipped" in g:
@@ -623,8 +657,8 @@ def table(report: dict) -> str:
     run = {r["lesson"]: r["seconds"] for r in nb["lessons"]}
     for r in g.get("lessons", []):
         against = f", {r['seconds_per_hand_in'] / run[r['lesson']]:.1f}x its nbclient run" if r["lesson"] in run else ""
-        lines.append(f"  {r['lesson']:24s}{r['seconds_per_hand_in']:7.1f} s per hand-in "
-                     f"({r['hand_ins']} hand-ins, {r['graded']} graded{against})")
+        lines.append(f"  {r['lesson']:{wide}s}{r['seconds_per_hand_in']:7.1f} s per hand-in "
+                     f"({r['hand_ins']} hand-in{'s' if r['hand_ins'] != 1 else ''}, {r['graded']} graded{against})")
     if "class" in g:
         c = g["class"]
         lines.append(f"  class of {c['hand_ins']} on {c['lesson']} (one looping, one crashing): {c['seconds']:.0f} s, "
@@ -632,10 +666,10 @@ def table(report: dict) -> str:
                      f"({c['max_score']:g}), looping {c['looping_score']}, crashing {c['crashing_score']}")
     d = report["downloads"]
     lines += ["", "5. Downloads (MB)"]
-    lines += [f"  release {lesson:24s}{mb:7.3f}" for lesson, mb in d["release_notebooks_mb"].items()]
+    lines += [f"  release {lesson:{wide}s}{mb:7.3f}" for lesson, mb in d["release_notebooks_mb"].items()]
     for lesson, sizes in d["gifs_mb"].items():
         if sizes:
-            lines.append(f"  GIFs in {lesson:23s}{len(sizes)} GIFs, largest {max(sizes):.3f}, all {sum(sizes):.3f}")
+            lines.append(f"  GIFs in {lesson:{wide}s}{len(sizes):2d} GIFs, largest {max(sizes):.3f}, all {sum(sizes):.3f}")
     if d["pages_mb"]:
         big = max(d["pages_mb"], key=d["pages_mb"].get)
         lines.append(f"  site ({d['site']}): {len(d['pages_mb'])} pages, largest {big} {d['pages_mb'][big]:.3f}, "
@@ -658,8 +692,8 @@ def main(argv=None) -> dict:
     parser.add_argument("--skip-grading", action="store_true", help="leave out part 4 (nbgrader; the slow part)")
     parser.add_argument("--skip-site-build", action="store_true", help="measure the site only if already built")
     parser.add_argument("--repeats", type=int, default=7, help="interleaved repeats of each timing (default 7)")
-    parser.add_argument("--hand-ins", type=int, default=2,
-                        help="hand-ins graded per lesson, in one nbgrader call (default 2; its start-up is counted)")
+    parser.add_argument("--hand-ins", type=int, default=1,
+                        help="hand-ins graded per lesson, in one nbgrader call (default 1; its start-up is counted)")
     parser.add_argument("--class-lesson", default="03-cartpole-logic", help="the lesson the class of 30 hands in")
     parser.add_argument("--class-size", type=int, default=30)
     parser.add_argument("--venv", help="a fresh student venv to measure (default: the README's figures)")

@@ -91,6 +91,8 @@ def describe_box(space: spaces.Box) -> str:
 
 # Every numpy whole-number type (int8 ... uint64 and the C aliases); np.bool_ is not one of them.
 _NUMPY_INTS = frozenset(np.dtype(code).type for code in np.typecodes["AllInteger"])
+_FLOATS = frozenset(np.dtype(code) for code in ("float16", "float32", "float64"))
+_FEW = 8  # a Box action this small is checked value by value
 
 
 def plain_fit(space: spaces.Space) -> Callable[[Any], bool]:
@@ -110,6 +112,22 @@ def plain_fit(space: spaces.Space) -> Callable[[Any], bool]:
         return fits_discrete
     if isinstance(space, spaces.Box):
         box_low, box_high, shape, dtype = space.low, space.high, space.shape, space.dtype
+        if space.low.size <= _FEW:
+            # A game's push or thrust is 1 to 4 numbers: comparing Python floats is several times
+            # faster than numpy's calls on an array that small. Any float dtype fits the bounds
+            # exactly as the space's does, since the bounds are numbers of its dtype.
+            bounds = list(zip(space.low.ravel().tolist(), space.high.ravel().tolist()))
+            flat = len(shape) == 1
+
+            def fits_few(action) -> bool:
+                if type(action) is not np.ndarray or action.shape != shape or action.dtype not in _FLOATS:
+                    return False
+                for value, (low, high) in zip(action.tolist() if flat else action.ravel().tolist(), bounds):
+                    if not low <= value <= high or value - value != 0:  # NaN fails; inf - inf is NaN
+                        return False
+                return True
+
+            return fits_few
 
         def fits_box(action) -> bool:
             # NaN fails every comparison, and isfinite stops infinity where a bound is infinite.

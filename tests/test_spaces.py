@@ -74,12 +74,19 @@ BOX_CASES = [
     np.array([1.5, 0.0], dtype=np.float32), np.array([np.nan, 0.0], dtype=np.float32),
     np.array([np.inf, 0.0], dtype=np.float32), np.array([0.5], dtype=np.float32),
     np.array([[0.5, 0.5]], dtype=np.float32), np.array([0, 1], dtype=np.int64), [0.5, -0.5], 0.5, None,
+    np.array([0.5, -0.5]), np.array([1.5, 0.0]), np.array([np.nan, 0.0]), np.array([0.0, -np.inf]),
+    np.array([1.00000001, 0.0]), np.array([0.5, 0.25], dtype=np.float16),
 ]
+BIG_BOX = spaces.Box(-1.0, 1.0, shape=(10,), dtype=np.float32)  # more numbers than a game's push: numpy checks it
+BIG_BOX_CASES = [np.zeros(10, dtype=np.float32), np.full(10, 2.0, dtype=np.float32), np.full(10, np.nan, dtype=np.float32),
+                 np.zeros(10), np.zeros(9, dtype=np.float32)]
 UNBOUNDED = spaces.Box(-np.inf, np.inf, shape=(1,), dtype=np.float32)
 UNBOUNDED_CASES = [np.array([3.0], dtype=np.float32), np.array([np.inf], dtype=np.float32),
                    np.array([-np.inf], dtype=np.float32), np.array([np.nan], dtype=np.float32)]
 # Valid actions the quick test leaves to action_problem (a 0-d array, a list, another dtype).
-SLOW_BUT_VALID = {repr(np.array(1)), repr([0.5, -0.5]), repr(np.array([0, 1], dtype=np.int64))}
+SLOW_BUT_VALID = {repr(np.array(1)), repr([0.5, -0.5]), repr(np.array([0, 1], dtype=np.int64)),
+                  repr(np.array([1.00000001, 0.0])),  # above 1, but 1 once it is a float32
+                  repr(np.zeros(10))}  # a big box's numpy check wants the space's own dtype
 
 
 @pytest.mark.parametrize(
@@ -87,6 +94,7 @@ SLOW_BUT_VALID = {repr(np.array(1)), repr([0.5, -0.5]), repr(np.array([0, 1], dt
     [(spaces.Discrete(2), a) for a in DISCRETE_CASES]
     + [(spaces.Discrete(3, start=-1), a) for a in DISCRETE_CASES]
     + [(BOX, a) for a in BOX_CASES]
+    + [(BIG_BOX, a) for a in BIG_BOX_CASES]
     + [(UNBOUNDED, a) for a in UNBOUNDED_CASES],
     ids=repr,
 )
