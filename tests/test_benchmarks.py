@@ -12,7 +12,8 @@ import pytest
 
 REPO = Path(__file__).resolve().parent.parent
 PARTS = ("overhead", "learning", "notebooks", "grading", "downloads")
-GAMES = ("CartPole-v1", "MountainCar-v0", "FrozenLake-v1", "TicTacToe-v0", "LunarLander-v3")
+GAMES = ("CartPole-v1", "MountainCar-v0", "FrozenLake-v1", "TicTacToe-v0", "LunarLander-v3",
+         "MountainCarContinuous-v0")  # a push of numbers (lessons 06, 08, 12), not a choice among a few
 
 
 def numbers(value):
@@ -52,6 +53,8 @@ def test_every_game_and_lesson_is_measured(smoke, all_lessons):
     assert set(smoke["downloads"]["release_notebooks_mb"]) == set(all_lessons)
     agents = {(row["lesson"], row.get("agent")) for row in smoke["learning"]["agents"]}
     assert ("03-cartpole-logic", "BetterAgent") in agents and ("07-q-learning", "QLearningAgent") in agents
+    continuous = [r for r in smoke["learning"]["agents"] if r.get("agent") == "ContinuousRandomAgent"]
+    assert [r.get("game") for r in continuous] == ["MountainCarContinuous-v0"]  # its own game, not skipped
     assert smoke["learning"]["tictactoe"]["perfect vs random"]["loss"] == 0  # perfect play never loses
     assert smoke["notebooks"]["lessons"][0]["errors"] == 0
     assert smoke["grading"]["lessons"][0]["graded"] == 1
