@@ -199,8 +199,8 @@ def bare_loop(env, agent, steps: int) -> float:
 
 def episode_loop(env, agent, steps: int) -> float:
     played, started = 0, time.perf_counter()
-    while played < steps:
-        played += helpers.run_episode(env, agent, max_steps=steps - played).steps
+    while played < steps:  # seeded as bare_loop is, so both play the same games
+        played += helpers.run_episode(env, agent, seed=None if played else 0, max_steps=steps - played).steps
     return played / (time.perf_counter() - started)
 
 
@@ -219,8 +219,8 @@ class Idle:
 
 def train_loop(env, agent, steps: int) -> float:
     learner, started = Idle(agent), time.perf_counter()
-    while learner.steps < steps:
-        helpers.train(env, learner, games=50, progress=False)  # a lesson trains hundreds of games per call
+    while learner.steps < steps:  # a lesson trains hundreds of games per call
+        helpers.train(env, learner, games=50, seed=None if learner.steps else 0, progress=False)
     return learner.steps / (time.perf_counter() - started)
 
 
@@ -238,19 +238,26 @@ class Counted:
         self.agent.reduce_greediness()
 
 
-def agent_loop(entry, steps: int) -> float:
-    """Steps per second of a lesson's reference agent playing (and learning) through helpers."""
+def agent_loop(entry, steps: int, actions: list | None = None) -> float:
+    """Steps per second of a lesson's reference agent playing (and learning) through helpers.
+    With ``actions``, a list, the actions it chose are added to it (for the bare loop to replay)."""
     env = entry["env"]
     agent = build_agent(entry["cls"], env, seed=0)
+    choose = agent.get_action
+    if actions is not None:
+        def choose(state):
+            actions.append(agent.get_action(state))
+            return actions[-1]
     played, started = 0, time.perf_counter()
     if entry["learns"]:
         learner = Counted(agent)
+        learner.get_action = choose
         while learner.steps < steps:
-            helpers.train(env, learner, games=50, progress=False)
+            helpers.train(env, learner, games=50, seed=None if learner.steps else 0, progress=False)
         played = learner.steps
     else:
         while played < steps:
-            played += helpers.run_episode(env, agent, max_steps=steps - played).steps
+            played += helpers.run_episode(env, choose, seed=None if played else 0, max_steps=steps - played).steps
     return played / (time.perf_counter() - started)
 
 
@@ -285,9 +292,14 @@ def overhead(repeats: int, scale: float, agents: list[dict]) -> dict:
             continue
         steps = max(20, int(STEPS.get(entry["env"].spec.id, 2000) * scale))
         plain = bare_copy(entry["env"])
-        nothing = 0 if isinstance(plain.action_space, gym.spaces.Discrete) else np.zeros(plain.action_space.shape, plain.action_space.dtype)
-        idle = lambda state, nothing=nothing: nothing  # noqa: E731 (does nothing: always action 0, or a push of 0)
-        variants = {"gymnasium loop": lambda: bare_loop(plain, idle, steps),
+        chosen = []  # the agent's own actions, so the bare loop plays the same games (their resets too)
+        agent_loop(entry, steps, chosen)
+
+        def replay_chosen():
+            cycle = itertools.cycle(chosen)
+            return lambda state: next(cycle)
+
+        variants = {"gymnasium loop": lambda: bare_loop(plain, replay_chosen(), steps),
                     "reference agent": lambda e=entry: agent_loop(e, steps)}
         result = interleaved(variants, repeats)
         result["ratio"] = median(a / b for a, b in zip(result["runs"]["reference agent"], result["runs"]["gymnasium loop"]))
@@ -617,7 +629,7 @@ def table(report: dict) -> str:
         lines.append(f"{r['game']:{game_width}s}{s['gymnasium.make']:11.0f}{s['helpers.make']:10.0f}{r['make_ratio']:7.2f}"
                      f"{s['run_episode']:13.0f}{r['run_episode_ratio']:7.2f}{s['train']:9.0f}{r['train_ratio']:7.2f}")
     lines.append("  (run_episode and train against an env.step loop on helpers.make; same actions in every column)")
-    lines.append("  Reference agents through helpers against a bare gymnasium.make loop that always plays 0 (or pushes 0):")
+    lines.append("  Reference agents through helpers against a bare gymnasium.make loop replaying the actions they chose:")
     for r in o["reference_agents"]:
         s = r["steps_per_s"]
         lines.append(f"  {r['lesson']} {r['agent']} on {r['game']}: {s['reference agent']:.0f} steps/s, "

@@ -25,7 +25,6 @@ from typing import Any, Callable, Iterable, NamedTuple
 
 import gymnasium as gym
 import numpy as np
-from gymnasium.wrappers import RecordEpisodeStatistics
 from tqdm import tqdm
 
 
@@ -92,19 +91,25 @@ def run_episode(
     if on_step is not None:
         on_step(env)
     total, steps, terminated, truncated = 0.0, 0, False, False
-    while not (terminated or truncated):
-        if max_steps is not None and steps >= max_steps:
-            break
+    step, teach = env.step, agent.train if learn else None
+    limit = max_steps if max_steps is not None else float("inf")
+    while not (terminated or truncated) and steps < limit:
         action = choose(state)
-        next_state, reward, terminated, truncated, info = env.step(action)
-        if learn:
-            agent.train(Experience(state, action, next_state, float(reward), bool(terminated)))
+        next_state, reward, terminated, truncated, info = step(action)
+        reward = float(reward)
+        if teach is not None:
+            # tuple.__new__ makes the same Experience as Experience(...), without a Python call:
+            # on the fastest games this loop's own work shows beside the game's
+            teach(_new_tuple(Experience, (state, action, next_state, reward, bool(terminated))))
         if on_step is not None:
             on_step(env)
-        total += float(reward)
+        total += reward
         steps += 1
         state = next_state
     return EpisodeResult(total, steps, bool(terminated), bool(truncated), info)
+
+
+_new_tuple = tuple.__new__
 
 
 def train(
@@ -133,20 +138,22 @@ def train(
         )
     if games < 1:
         raise ValueError(f"games must be at least 1, not {games}.")
-    recorder = RecordEpisodeStatistics(env, buffer_length=games)
+    scores = []
     bar = tqdm(total=games, desc="Training", unit="game", file=sys.stdout, disable=not progress,
                mininterval=0.5, leave=True)
     with bar:
         for game in range(games):
-            run_episode(recorder, agent, seed=seed if game == 0 else None, learn=True)
+            # a game's score is the sum of its rewards, which run_episode adds up already
+            # (Gymnasium's RecordEpisodeStatistics would add them a second time, in a wrapper on every step)
+            score = run_episode(env, agent, seed=seed if game == 0 else None, learn=True).total_reward
+            scores.append(score)
             agent.reduce_greediness()
-            score = float(recorder.return_queue[-1])
             if on_game is not None:
                 on_game(game, score)
             bar.update(1)
             if game % 10 == 9 or game == games - 1:
-                bar.set_postfix(last_10_avg=f"{np.mean(list(recorder.return_queue)[-10:]):.1f}", refresh=False)
-    return [float(r) for r in recorder.return_queue]
+                bar.set_postfix(last_10_avg=f"{sum(scores[-10:]) / len(scores[-10:]):.1f}", refresh=False)
+    return scores
 
 
 def evaluate(env: gym.Env, agent, seeds: Iterable[int], *, max_steps: int | None = None) -> np.ndarray:
