@@ -2,7 +2,7 @@
 
 Run from the repository root:
 
-    python benchmarks/course.py            # everything (about 13 minutes on 2 cores)
+    python benchmarks/course.py            # everything (about 11 minutes on 2 cores)
     python benchmarks/course.py --json     # the same figures as JSON
     python benchmarks/course.py --smoke    # a few steps of each part (seconds: proves it runs)
 
