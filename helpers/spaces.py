@@ -112,11 +112,14 @@ def plain_fit(space: spaces.Space) -> Callable[[Any], bool]:
         return fits_discrete
     if isinstance(space, spaces.Box):
         box_low, box_high, shape, dtype = space.low, space.high, space.shape, space.dtype
-        if space.low.size <= _FEW:
+        if space.low.size <= _FEW and space.dtype.kind == "f":
             # A game's push or thrust is 1 to 4 numbers: comparing Python floats is several times
             # faster than numpy's calls on an array that small. Any float dtype fits the bounds
-            # exactly as the space's does, since the bounds are numbers of its dtype.
-            bounds = list(zip(space.low.ravel().tolist(), space.high.ravel().tolist()))
+            # exactly as the space's does, since the bounds are numbers of its dtype; an infinite
+            # bound stops at its dtype's largest number (a bigger float64 would become infinity).
+            top = float(np.finfo(space.dtype).max)
+            bounds = [(max(low, -top), min(high, top))
+                      for low, high in zip(space.low.ravel().tolist(), space.high.ravel().tolist())]
             flat = len(shape) == 1
 
             def fits_few(action) -> bool:
@@ -156,7 +159,8 @@ def action_problem(action, space: spaces.Space, names: dict[int, str] | None = N
     if isinstance(space, spaces.Box):
         wanted = describe_box(space)
         try:
-            array = np.asarray(action, dtype=space.dtype)
+            with np.errstate(all="ignore"):  # a number too big for the game's dtype: said below, not warned
+                array = np.asarray(action, dtype=space.dtype)
         except (TypeError, ValueError):
             return f"{shown}, but this game wants {wanted}."
         if array.shape != space.shape:

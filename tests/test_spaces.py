@@ -82,11 +82,15 @@ BIG_BOX_CASES = [np.zeros(10, dtype=np.float32), np.full(10, 2.0, dtype=np.float
                  np.zeros(10), np.zeros(9, dtype=np.float32)]
 UNBOUNDED = spaces.Box(-np.inf, np.inf, shape=(1,), dtype=np.float32)
 UNBOUNDED_CASES = [np.array([3.0], dtype=np.float32), np.array([np.inf], dtype=np.float32),
-                   np.array([-np.inf], dtype=np.float32), np.array([np.nan], dtype=np.float32)]
+                   np.array([-np.inf], dtype=np.float32), np.array([np.nan], dtype=np.float32),
+                   np.array([3.0]), np.array([3.5e38]), np.array([-1e300])]  # float64: too big for a float32
+INT_BOX = spaces.Box(0, 10, shape=(2,), dtype=np.int64)
+INT_BOX_CASES = [np.array([1, 2]), np.array([1.0, 2.0]), np.array([11, 0]), np.array([0.5, 2.0])]
 # Valid actions the quick test leaves to action_problem (a 0-d array, a list, another dtype).
 SLOW_BUT_VALID = {repr(np.array(1)), repr([0.5, -0.5]), repr(np.array([0, 1], dtype=np.int64)),
                   repr(np.array([1.00000001, 0.0])),  # above 1, but 1 once it is a float32
-                  repr(np.zeros(10))}  # a big box's numpy check wants the space's own dtype
+                  repr(np.zeros(10)),  # a big box's numpy check wants the space's own dtype
+                  repr(np.array([1.0, 2.0])), repr(np.array([0.5, 2.0]))}  # floats for a box of whole numbers
 
 
 @pytest.mark.parametrize(
@@ -95,6 +99,7 @@ SLOW_BUT_VALID = {repr(np.array(1)), repr([0.5, -0.5]), repr(np.array([0, 1], dt
     + [(spaces.Discrete(3, start=-1), a) for a in DISCRETE_CASES]
     + [(BOX, a) for a in BOX_CASES]
     + [(BIG_BOX, a) for a in BIG_BOX_CASES]
+    + [(INT_BOX, a) for a in INT_BOX_CASES]
     + [(UNBOUNDED, a) for a in UNBOUNDED_CASES],
     ids=repr,
 )
