@@ -325,11 +325,17 @@ def play_on_the_board(tab, name: str) -> None:
     area.wait_for(timeout=15000)
 
     def said(before: str, timeout: float = 15) -> str:
+        # The squares and the status line are separate widgets, redrawn one message at a time:
+        # wait until the board has changed and then stayed the same for a moment.
         deadline = time.monotonic() + timeout
         while time.monotonic() < deadline:
             text = area.inner_text()
             if text != before:
-                return text
+                time.sleep(0.4)
+                settled = area.inner_text()
+                if settled == text:
+                    return text
+                continue
             time.sleep(0.1)
         raise AssertionError(f"{name}: the board did not answer a click:\n{before[-400:]}")
 
