@@ -79,13 +79,21 @@ def spread(scores) -> dict:
 # ---- lessons' reference agents -----------------------------------------------------------------
 
 
+def source(lesson: str):
+    """The lesson's solution notebook."""
+    return nbformat.read(REPO / "solutions" / lesson / f"{lesson}.ipynb", as_version=4)
+
+
+def code_cells(lesson: str) -> list[str]:
+    return [cell.source for cell in source(lesson).cells if cell.cell_type == "code"]
+
+
 def lesson_env(lesson: str, namespace: dict) -> gym.Env | None:
     """The lesson's env: the ``env`` its first cell makes, else its first ``env = helpers.make(...)``."""
     if isinstance(namespace.get("env"), gym.Env):
         return namespace["env"]
-    nb = nbformat.read(REPO / "solutions" / lesson / f"{lesson}.ipynb", as_version=4)
-    for cell in nb.cells:
-        found = re.search(r"^env = (helpers\.make\(.*\))$", cell.source, re.M) if cell.cell_type == "code" else None
+    for code in code_cells(lesson):
+        found = re.search(r"^env = (helpers\.make\(.*\))$", code, re.M)
         if found:
             return eval(found.group(1), {"helpers": helpers})  # the lesson's own code, from this repo
     return None
@@ -93,9 +101,7 @@ def lesson_env(lesson: str, namespace: dict) -> gym.Env | None:
 
 def other_envs(lesson: str) -> list[gym.Env]:
     """The lesson's other games: each ``helpers.make(...)`` of its cells whose arguments are plain values."""
-    nb = nbformat.read(REPO / "solutions" / lesson / f"{lesson}.ipynb", as_version=4)
-    calls = dict.fromkeys(m for cell in nb.cells if cell.cell_type == "code"
-                          for m in re.findall(r"helpers\.make\([^()]*\)", cell.source))
+    calls = dict.fromkeys(m for code in code_cells(lesson) for m in re.findall(r"helpers\.make\([^()]*\)", code))
     envs = []
     for call in calls:
         with contextlib.suppress(Exception):  # a name from the lesson (opponent=agent): not a plain game
@@ -106,12 +112,10 @@ def other_envs(lesson: str) -> list[gym.Env]:
 def default_games(lesson: str) -> int | None:
     """How many games the lesson trains its agent for: the ``games=`` of its first ``helpers.train``
     call, a number or a name the lesson sets to a number (``GAMES = 8000``)."""
-    nb = nbformat.read(REPO / "solutions" / lesson / f"{lesson}.ipynb", as_version=4)
     trees = []
-    for cell in nb.cells:
-        if cell.cell_type == "code":
-            with contextlib.suppress(SyntaxError):
-                trees.append(ast.parse(cell.source))
+    for code in code_cells(lesson):
+        with contextlib.suppress(SyntaxError):
+            trees.append(ast.parse(code))
     numbers = {target.id: node.value.value for tree in trees for node in ast.walk(tree)
                if isinstance(node, ast.Assign) and isinstance(node.value, ast.Constant)
                and isinstance(node.value.value, int) for target in node.targets if isinstance(target, ast.Name)}
@@ -145,9 +149,12 @@ def reference_agents() -> list[dict]:
         if env is None:
             found.append({"lesson": lesson, "skipped": "no env = helpers.make(...) in the lesson"})
             continue
+        candidates = None
         for name, cls in classes.items():
             agent_env, error = None, None
-            for candidate in [env] + [e for e in other_envs(lesson) if e.spec.id != env.spec.id]:
+            if candidates is None:
+                candidates = [env] + [e for e in other_envs(lesson) if e.spec.id != env.spec.id]
+            for candidate in candidates:
                 try:  # an agent for another game of the lesson (06's continuous one) is made for that game
                     with contextlib.redirect_stdout(io.StringIO()):
                         build_agent(cls, candidate, 0)
@@ -184,6 +191,12 @@ def bare_copy(env: gym.Env) -> gym.Env:
 
 
 # ---- part 1: overhead --------------------------------------------------------------------------
+
+
+def replaying(actions: list):
+    """A player that plays ``actions`` in order, over and over, whatever the state."""
+    cycle = itertools.cycle(actions)
+    return lambda state: next(cycle)
 
 
 def bare_loop(env, agent, steps: int) -> float:
@@ -272,15 +285,11 @@ def overhead(repeats: int, scale: float, agents: list[dict]) -> dict:
         else:  # a push: float32 arrays, as the space makes them
             space.seed(0)
             actions = [space.sample() for _ in range(steps)]
-
-        def replay():  # the same actions, in the same order, for every variant
-            cycle = itertools.cycle(actions)
-            return lambda state: next(cycle)
-
-        variants = {"gymnasium.make": lambda: bare_loop(plain, replay(), steps),
-                    "helpers.make": lambda: bare_loop(course, replay(), steps),
-                    "run_episode": lambda: episode_loop(course, replay(), steps),
-                    "train": lambda: train_loop(course, replay(), steps)}
+        # the same actions, in the same order, for every variant
+        variants = {"gymnasium.make": lambda: bare_loop(plain, replaying(actions), steps),
+                    "helpers.make": lambda: bare_loop(course, replaying(actions), steps),
+                    "run_episode": lambda: episode_loop(course, replaying(actions), steps),
+                    "train": lambda: train_loop(course, replaying(actions), steps)}
         rows.append({"game": game, "steps": steps, **interleaved(variants, repeats)})
         for row_key, ref in (("make_ratio", "gymnasium.make"), ("run_episode_ratio", "helpers.make"),
                              ("train_ratio", "helpers.make")):
@@ -294,12 +303,7 @@ def overhead(repeats: int, scale: float, agents: list[dict]) -> dict:
         plain = bare_copy(entry["env"])
         chosen = []  # the agent's own actions, so the bare loop plays the same games (their resets too)
         agent_loop(entry, steps, chosen)
-
-        def replay_chosen():
-            cycle = itertools.cycle(chosen)
-            return lambda state: next(cycle)
-
-        variants = {"gymnasium loop": lambda: bare_loop(plain, replay_chosen(), steps),
+        variants = {"gymnasium loop": lambda: bare_loop(plain, replaying(chosen), steps),
                     "reference agent": lambda e=entry: agent_loop(e, steps)}
         result = interleaved(variants, repeats)
         result["ratio"] = median(a / b for a, b in zip(result["runs"]["reference agent"], result["runs"]["gymnasium loop"]))
@@ -474,10 +478,6 @@ class Grader:
 
         with Gradebook(f"sqlite:///{self.root / 'gradebook.db'}") as gb:
             return {s.student.id: float(s.score) for s in gb.find_assignment(lesson).submissions}
-
-
-def source(lesson: str):
-    return nbformat.read(REPO / "solutions" / lesson / f"{lesson}.ipynb", as_version=4)
 
 
 def with_cells(nb, new: dict[str, str]):

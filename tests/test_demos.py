@@ -37,23 +37,20 @@ def test_an_answer_that_crashes_a_demo_is_named_in_two_lines(shell, capsys):
     assert "line 4 in get_action: return stat[1]" in out and "Traceback" not in out
 
 
-def test_an_action_the_game_refuses_is_named_without_a_traceback(shell, capsys):
+@pytest.mark.parametrize("demo, whose", [
+    ("with helpers.needs('Exercise 1'):\n    helpers.evaluate(helpers.make('CartPole-v1'), pilot, seeds=[0])",
+     "your Exercise 1 answer"),
+    ("helpers.show_episode(helpers.make('CartPole-v1'), pilot, seed=0)", "your answer above"),
+], ids=["needs", "show_episode"])
+def test_an_action_the_game_refuses_is_named_without_a_traceback(shell, capsys, demo, whose):
     shell("import helpers\ndef pilot(state):\n    return 2.0\n")
-    result = shell("with helpers.needs('Exercise 1'):\n    helpers.evaluate(helpers.make('CartPole-v1'), pilot, seeds=[0])")
+    result = shell(demo)
     out = capsys.readouterr().out
     assert result.success, result.error_in_exec
-    assert "because of your Exercise 1 answer: CartPole-v1: your agent returned 2.0" in out and "Traceback" not in out
+    assert f"because of {whose}: CartPole-v1: your agent returned 2.0" in out and "Traceback" not in out
 
 
 def test_needs_is_silent_when_the_work_is_done(capsys):
     with helpers.needs("Exercise 2"):
         value = 3
     assert value == 3 and capsys.readouterr().out == ""
-
-
-def test_show_episode_names_an_action_the_game_refuses_without_a_traceback(shell, capsys):
-    shell("import helpers\ndef pilot(state):\n    return 2.0\n")
-    result = shell("helpers.show_episode(helpers.make('CartPole-v1'), pilot, seed=0)")
-    out = capsys.readouterr().out
-    assert result.success, result.error_in_exec
-    assert "because of your answer above: CartPole-v1: your agent returned 2.0" in out and "Traceback" not in out

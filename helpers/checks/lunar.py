@@ -83,10 +83,11 @@ def _heuristic_refuses(agent_class):
 
     namespaces = [vars(lunar_lander), vars(sys.modules["__main__"])]
     home = sys.modules.get(getattr(agent_class, "__module__", None) or "")
-    if home is not None and vars(home) not in namespaces:
+    if home is not None:
         namespaces.append(vars(home))  # where the pilot was written
     with contextlib.suppress(Exception):
         namespaces.append(get_ipython().user_ns)  # noqa: F821 (IPython's, when the check runs in a notebook)
+    namespaces = list({id(space): space for space in namespaces}.values())  # each dict once (by identity)
     patched = [(space, name) for space in namespaces for name, value in list(space.items()) if value is real]
     for space, name in patched:
         space[name] = refuses

@@ -337,8 +337,9 @@ class LanderAgent(Task):
         if chosen is not None and chosen_problem(chosen):
             raise Fail(chosen_problem(chosen))
         agent = new()
-        rows = agent.table_info()["shape"][0]
-        if agent.table_info()["nonzero"]:
+        table = agent.table_info()
+        rows = table["shape"][0]
+        if table["nonzero"]:
             raise Fail("A new agent's q-table should be all zeros (it knows nothing yet), but it isn't.")
         if chosen is not None:
             sizes = [boxes for _, _, _, boxes in chosen]
