@@ -180,6 +180,21 @@ class NoLearningRate(TicTacToeAgent):
         self.q[board_key(state), action] = target
 
 
+class NoDiscount(TicTacToeAgent):
+    def train(self, experience):
+        state, action, next_state, reward, terminated = experience
+        target = reward if terminated else reward + np.max(self.q[board_key(next_state)][legal_actions(next_state == 0)])
+        self.q[board_key(state), action] += self.learning_rate * (target - self.q[board_key(state), action])
+
+
+class LooksAheadFromTheBoardItMovedOn(TicTacToeAgent):
+    def train(self, experience):
+        state, action, next_state, reward, terminated = experience
+        target = reward if terminated else reward + self.discount * np.max(
+            self.q[board_key(state)][legal_actions(state == 0)])
+        self.q[board_key(state), action] += self.learning_rate * (target - self.q[board_key(state), action])
+
+
 class NoTieBreaking(TicTacToeAgent):
     def get_action(self, state):
         legal = self.moves(state)
@@ -205,6 +220,8 @@ class DictTable(TicTacToeAgent):
     (LooksAheadAtTheEnd, "game is over"),
     (LooksAheadAtTakenSquares, "TAKEN square"),
     (NoLearningRate, "all the way"),
+    (NoDiscount, "forgot the discount"),
+    (LooksAheadFromTheBoardItMovedOn, "looked ahead from the wrong board"),
     (NoTieBreaking, "break ties at random"),
     (NoFloor, "floor"),
     (DictTable, r"np.zeros\(\(3 \*\* 9, 9\)\)"),

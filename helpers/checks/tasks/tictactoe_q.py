@@ -299,10 +299,20 @@ class AgentClass(Task):
                        "q[next key][legal_actions(next_state == 0)].")
         if not _close(float(got_row[2]), expected):
             hint = ""
+            towards = lambda target: old + lr * (target - old)  # noqa: E731 (an update with this target)
+            own_row = [0.0] * 9
+            own_row[2] = old  # the row of the board it moved on, as the check set it
             if _close(float(got_row[2]), old):
                 hint = " It did not change: train should change self.q[board_key(state), action] in place."
             elif _close(float(got_row[2]), gamma * float(np.max(ahead[legal_next]))):
                 hint = " It jumped all the way to the target: move only learning_rate of the way."
+            elif _close(float(got_row[2]), towards(float(np.max(ahead[legal_next])))):
+                hint = (" It forgot the discount: the target is reward + discount * (the best value among the "
+                        "legal moves of the next board).")
+            elif any(_close(float(got_row[2]), towards(gamma * value)) for value in (max(own_row), 0.0)):
+                hint = (" It looked ahead from the wrong board: the next board is next_state, the board when it is "
+                        "your agent's turn again (after the opponent's reply), so look ahead in "
+                        "self.q[board_key(next_state)].")
             raise Fail(f"{where}, q[2] should become {expected:.4g}, but it is {got_row[2]:.4g}.{hint}")
         if np.any(np.delete(got_row, 2) != 0) or agent.row(_NEXT).tolist() != ahead.tolist():
             raise Fail(f"{where}, your agent changed other numbers too. Only q[board_key(state), action] should change.")
