@@ -116,7 +116,10 @@ def test_continuous_one_sided_or_bunched():
     fails(check_continuous_random_agent, make_agent(lambda self, state: [random.random()]), match="never pushed left")
     fails(check_continuous_random_agent, make_agent(lambda self, state: [random.uniform(-0.3, 0.3)]),
           match="never pushed left hard")
-    skewed = make_agent(lambda self, state: [random.uniform(-1, 1) ** 3])
+    random.seed(2026)  # the agents draw from Python's random: the same draws every run
+    # u ** 5 puts 6.5% of pushes in each outer half (the check wants 10% to 40%) and 43.5% in each inner
+    # one; u ** 3 gave 10.3% and 39.7%, inside the check's bounds in about 1 run in 8
+    skewed = make_agent(lambda self, state: [random.uniform(-1, 1) ** 5])
     fails(check_continuous_random_agent, skewed, match=r"of your agent's actions were between .* about 25%")
 
 
