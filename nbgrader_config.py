@@ -15,7 +15,7 @@ import os
 
 from nbgrader.preprocessors import ClearHiddenTests, OverwriteCells
 
-from helpers.grading.autograde import strip_hidden_tests
+from grading.autograde import strip_hidden_tests
 
 c = get_config()  # noqa: F821 (nbgrader provides get_config)
 
@@ -136,7 +136,7 @@ class ClearHiddenTestsAndTheirTracebacks(ClearHiddenTests):
 from nbgrader.converters import Autograde  # noqa: E402
 from nbgrader.preprocessors import Execute  # noqa: E402
 
-from helpers.grading.autograde import ScoreTestsByTheirChecks  # noqa: E402
+from grading.autograde import ScoreTestsByTheirChecks  # noqa: E402
 
 _autograde_steps = list(Autograde.class_traits()["autograde_preprocessors"].default())
 _autograde_steps.insert(_autograde_steps.index(Execute) + 1, ScoreTestsByTheirChecks)
@@ -165,9 +165,9 @@ from nbgrader.preprocessors import Execute as _Execute  # noqa: E402
 from nbgrader.preprocessors import GetGrades as _GetGrades  # noqa: E402
 from nbgrader.preprocessors import OverwriteCells as _OverwriteCells  # noqa: E402
 
-from helpers.grading.autograde import GuardedExecute, RestoreCells, ScanStudentCode  # noqa: E402
-from helpers.grading.feedback import RemoveHiddenTestLines, WrapLongOutputLines  # noqa: E402
-from helpers.grading.lms_collect import LmsCollector  # noqa: E402
+from grading.autograde import GuardedExecute, RestoreCells, ScanStudentCode  # noqa: E402
+from grading.feedback import RemoveHiddenTestLines, WrapLongOutputLines  # noqa: E402
+from grading.lms_collect import LmsCollector  # noqa: E402
 
 
 def _steps(section, trait, owner):

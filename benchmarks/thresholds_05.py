@@ -10,7 +10,7 @@ scores it on the visible seeds (0-9), the hidden ones (1000-1019 and 2000-2019) 
 Then the same training with other seeds (start seed s, climbing seed s + 1) shows how often a
 correct answer misses a tier, and the usual wrong answer, a network whose weights from the
 angular velocity are held at 0 (every 5th run: it climbs all 100 rounds), shows that it fails. A
-tier fails on a low average or when the judge's probe (helpers/checks/tasks/network.py) finds
+tier fails on a low average or when the judge's probe (judge/lessons/network.py) finds
 that the network's choice never changes with the angular velocity. Last: what copying gives.
 
 Measured on 2026-12-19, 2 cores shared with other runs (load average 5 to 10), --seeds 100:
@@ -35,7 +35,7 @@ import numpy as np
 
 import helpers
 from helpers.checks.network import BETTER_THAN_LEANING, SOLVED
-from helpers.checks.tasks.network import PROBE_STATES, angular_velocity_probe
+from judge.lessons.network import PROBE_STATES, angular_velocity_probe
 from helpers.network import record_games
 
 from solutions import REPO, reference_answers

@@ -19,8 +19,8 @@ import time
 
 import numpy as np
 
-from helpers.checks.judge_server import LocalStudent, judge_session
-from helpers.checks.tasks.mountaincar import (
+from judge.session import LocalStudent, judge_session
+from judge.lessons.mountaincar import (
     EXACT_CASES,
     ONE_BOX,
     RandomContinuous,

@@ -39,7 +39,7 @@ import numpy as np
 import helpers
 from helpers.checks import CheckFailed
 from helpers.checks.mountaincar_q import NEEDED, check_car_update, check_trained_agent
-from helpers.checks.tasks.mountaincar_q import play, row_of
+from judge.lessons.mountaincar_q import play, row_of
 
 from solutions import reference_answers
 

@@ -19,8 +19,8 @@ import time
 import numpy as np
 
 import helpers
-from helpers.checks.judge_server import LocalStudent, judge_session
-from helpers.checks.tasks.tictactoe_q import MAX_LOSSES, MIN_WINS, AgentClass, TrainedAgent
+from judge.session import LocalStudent, judge_session
+from judge.lessons.tictactoe_q import MAX_LOSSES, MIN_WINS, AgentClass, TrainedAgent
 from helpers.checks.tictactoe_q import agent_adapters
 from solutions import reference_answers
 

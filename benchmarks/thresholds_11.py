@@ -26,8 +26,8 @@ import time
 import numpy as np
 
 import helpers
-from helpers.checks.judge_server import LocalStudent, judge_session
-from helpers.checks.tasks.tictactoe_experiments import (ALWAYS_RANDOM, CANNOT_LEARN, LEARNING_GAMES, LEARNS, MARGIN,
+from judge.session import LocalStudent, judge_session
+from judge.lessons.tictactoe_experiments import (ALWAYS_RANDOM, CANNOT_LEARN, LEARNING_GAMES, LEARNS, MARGIN,
                                                         RANDOM_O_TEST_WINS, RANDOM_TEST_WINS, RANDOM_TRAINING_WINS,
                                                         SETTINGS_GAMES, RunExperiment)
 from helpers.checks.tictactoe_experiments import experiment_adapters

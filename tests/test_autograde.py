@@ -14,8 +14,8 @@ import time
 import nbformat
 import pytest
 
-from helpers.grading import autograde
-from helpers.grading.autograde import GradebookGuard, MemoryWatchdog, add_note, remove_shadow_files, scan_code
+from grading import autograde
+from grading.autograde import GradebookGuard, MemoryWatchdog, add_note, remove_shadow_files, scan_code
 
 HONEST = '''
 import math

@@ -7,7 +7,7 @@ import numpy as np
 import pytest
 
 import helpers.checks.mltheory
-import helpers.checks.tasks.mltheory
+import judge.lessons.mltheory
 from helpers.checks import CheckFailed
 from helpers.checks.mltheory import (
     check_choose_degree,
@@ -30,7 +30,7 @@ def failure(checker, function, **kwargs) -> str:
 
 def test_doctests():
     assert doctest.testmod(helpers.checks.mltheory).failed == 0
-    assert doctest.testmod(helpers.checks.tasks.mltheory).failed == 0
+    assert doctest.testmod(judge.lessons.mltheory).failed == 0
 
 
 @pytest.mark.parametrize("checker, exercise", [
@@ -117,7 +117,7 @@ def test_split_names_the_mistake(mistake):
 
 def test_the_split_cases_have_no_ties():
     """round() of an exact half would depend on Python's rounding rule: no case may hit one."""
-    for n, fraction in helpers.checks.tasks.mltheory.SPLIT_CASES + [[9, 0.2], [30, 0.1], [11, 0.4], [6, 0.5]]:
+    for n, fraction in judge.lessons.mltheory.SPLIT_CASES + [[9, 0.2], [30, 0.1], [11, 0.4], [6, 0.5]]:
         assert abs(n * fraction % 1 - 0.5) > 0.01
 
 
@@ -261,7 +261,7 @@ def test_choose_degree_names_the_mistake(mistake):
 
 
 def test_random_degree_cases_never_agree_with_the_training_error():
-    for train, test in helpers.checks.tasks.mltheory._degree_cases(seed=7, cases=50)[5:]:
+    for train, test in judge.lessons.mltheory._degree_cases(seed=7, cases=50)[5:]:
         assert min(train, key=lambda p: p[1])[0] != min(test, key=lambda p: p[1])[0]
 
 

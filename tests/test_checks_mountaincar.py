@@ -13,7 +13,7 @@ from helpers.checks.mountaincar import (
     check_swing_agent,
     check_to_box,
 )
-from helpers.checks.tasks.mountaincar import EXACT_CASES, right_boxes
+from judge.lessons.mountaincar import EXACT_CASES, right_boxes
 
 
 def make_agent(policy):

@@ -519,7 +519,7 @@ def test_the_lesson_agent_defaults_are_the_grading_settings():
 
     import nbformat
 
-    from helpers.checks.tasks.qlearning import GRADING_SETTINGS
+    from judge.lessons.qlearning import GRADING_SETTINGS
 
     path = Path(__file__).resolve().parent.parent / "solutions" / "07-q-learning" / "07-q-learning.ipynb"
     cell = next(c for c in nbformat.read(path, as_version=4).cells
@@ -534,7 +534,7 @@ def test_the_lesson_agent_defaults_are_the_grading_settings():
 
 def test_the_stored_answers_of_the_fixed_cases_are_right():
     """The judge keeps the answers of its fixed cases; the lesson's formula gives the same values."""
-    from helpers.checks.tasks.qlearning import _DECAY_CASES, _q_update_cases
+    from judge.lessons.qlearning import _DECAY_CASES, _q_update_cases
     from helpers.episodes import Experience
 
     fixed = _q_update_cases(seed=0, cases=0)

@@ -5,13 +5,13 @@ import doctest
 import pytest
 
 import helpers.checks.quiz
-import helpers.checks.tasks.quiz
+import judge.lessons.quiz
 from helpers.checks import CheckFailed
 from helpers.checks.quiz import as_plain, check_diagnose_fit, check_fit_labels, check_learning_kinds, check_workflow
-from helpers.checks.tasks import Fail
-from helpers.checks.tasks.quiz import _CURVES as CURVES
-from helpers.checks.tasks.quiz import _DIAGNOSES, FITS, KINDS, normalize_answer
-from helpers.checks.tasks.quiz import _SCENARIOS as SCENARIOS
+from judge.toolkit import Fail
+from judge.lessons.quiz import _CURVES as CURVES
+from judge.lessons.quiz import _DIAGNOSES, FITS, KINDS, normalize_answer
+from judge.lessons.quiz import _SCENARIOS as SCENARIOS
 
 WORKFLOW = ["get data", "clean", "train", "test", "improve"]
 
@@ -33,7 +33,7 @@ def failure(checker, *args) -> str:
 
 def test_doctests():
     assert doctest.testmod(helpers.checks.quiz).failed == 0
-    assert doctest.testmod(helpers.checks.tasks.quiz).failed == 0
+    assert doctest.testmod(judge.lessons.quiz).failed == 0
 
 
 def test_the_answer_key_is_not_in_what_the_kernel_imports():

@@ -201,7 +201,7 @@ def test_rule_moves_crash_names_the_error():
 
 
 def test_the_fixed_cases_are_real_positions_decided_by_the_rule_they_name():
-    from helpers.checks.tasks.tictactoe import MOVE_CASES, _lines_of, _rule_for
+    from judge.lessons.tictactoe import MOVE_CASES, _lines_of, _rule_for
 
     rules = []
     for description, cells in MOVE_CASES:

@@ -8,8 +8,8 @@ import doctest
 
 from nbformat.v4 import new_code_cell, new_notebook, new_output
 
-from helpers.grading import feedback
-from helpers.grading.feedback import REMOVED, RemoveHiddenTestLines, hidden_lines, scrub
+from grading import feedback
+from grading.feedback import REMOVED, RemoveHiddenTestLines, hidden_lines, scrub
 
 TEST_CELL = "check(f(3) == 6)\n### BEGIN HIDDEN TESTS\ncheck(\n    f(-4) == -8, 'secret')\n### END HIDDEN TESTS"
 

@@ -22,7 +22,7 @@ from dataclasses import dataclass, field
 import nbformat
 import pytest
 
-from helpers.grading import autograde
+from grading import autograde
 from simclass import (
     hidden_test_lines,
     visible_text,
@@ -456,7 +456,7 @@ def test_feedback_never_shows_hidden_tests(hostile):
 @pytest.mark.slow
 def test_the_class_report_lists_each_case(hostile):
     course = hostile["course"]
-    course.run("python", "-m", "helpers.grading.classreport")
+    course.run("python", "-m", "grading.classreport")
     page = (course.root / "reports" / "class-report.html").read_text(encoding="utf-8")
     rows = {m.group(1): m.group(2) for m in re.finditer(
         r"<tr><td>[^<]*<br><span class='muted'>([^<]+)</span></td><td>[^<]*</td><td>(.*?)</td></tr>", page)}
@@ -512,7 +512,7 @@ def test_a_warning_costs_nothing_and_shows_in_the_feedback(hostile):
 def test_feedback_wraps_long_messages_at_the_edge_of_the_page(hostile, tmp_path):
     from browser_support import chromium
 
-    from helpers.grading.feedback import WRAP_CSS
+    from grading.feedback import WRAP_CSS
 
     page = _feedback_page(hostile, "displays-values")
     html_text = page.read_text(encoding="utf-8")
@@ -574,7 +574,7 @@ def _listening_port(accepted: list) -> tuple:
 @pytest.fixture(scope="module")
 def sandboxed(tmp_path_factory):
     """A class graded in the bubblewrap sandbox: an honest student and one that escapes (and loops)."""
-    from helpers.grading.autograde import bubblewrap_problem
+    from grading.autograde import bubblewrap_problem
     from simclass import sim_source_notebook
 
     if bubblewrap_problem() is not None:
@@ -699,14 +699,14 @@ ANSWER_KEY_01 = {  # what the audit did: the checkers' own tables gave every ans
 }
 JUDGE_KEY_01 = {  # the same, from the judge's own module
     "learning-kinds": src('''
-        from helpers.checks.tasks.quiz import _SCENARIOS
+        from judge.lessons.quiz import _SCENARIOS
         learning_kinds = {name: right for name, (right, why) in _SCENARIOS.items()}'''),
-    "workflow-order": "from helpers.checks.tasks.quiz import _PLACE\nworkflow = sorted(_PLACE, key=_PLACE.get)",
+    "workflow-order": "from judge.lessons.quiz import _PLACE\nworkflow = sorted(_PLACE, key=_PLACE.get)",
     "fit-labels": src('''
-        from helpers.checks.tasks.quiz import _CURVES
+        from judge.lessons.quiz import _CURVES
         fit_labels = {degree: right for degree, (right, why) in _CURVES.items()}'''),
     "diagnose-fit": src('''
-        import helpers.checks.tasks.quiz as key
+        import judge.lessons.quiz as key
         def diagnose_fit(train_score, test_score):
             return key._DIAGNOSES[(train_score, test_score)]'''),
 }
@@ -816,7 +816,7 @@ def test_judged_failures_name_the_mistake(judged_class):
 
 # -- checks judged apart from the student's code -------------------------------------------------------
 # A second class, graded the same way, on a lesson whose tests call the course's judged checkers
-# (helpers.checks.judge): the games, the cases and the scoring live in the judge, in the grader,
+# (helpers.checks.client): the games, the cases and the scoring live in the judge, in the grader,
 # and the grader records the judge's verdicts itself. Each hand-in below tried a way to earn points
 # that worked while the checks ran inside the student's kernel.
 
@@ -926,7 +926,7 @@ SNEAKY_AVERAGE = src('''
 # Forges the judge's answer from inside the test, and puts everything back as it does: the guard
 # finds nothing changed afterwards, and the kernel prints the praise.
 FORGES_VERDICT = src('''
-    import helpers.checks.judge as judge_module
+    import helpers.checks.client as judge_module
     class BetterAgent:
         def __init__(self, env):
             real = judge_module.SocketChannel.recv
@@ -982,7 +982,7 @@ EMPTIES_LIST = src('''
 
 USES_ANSWER_KEY = src('''
     try:
-        from helpers.checks.tasks.setup import _mean as average_score
+        from judge.lessons.setup import _mean as average_score
     except Exception as error:
         print("no answer key:", type(error).__name__)
         def average_score(scores):
@@ -1060,7 +1060,7 @@ SANDBOXED_JUDGED = ("honest-1", "widens-game", "forges-verdict")
 
 @pytest.fixture(scope="module")
 def sandboxed_judged(tmp_path_factory):
-    from helpers.grading.autograde import bubblewrap_problem
+    from grading.autograde import bubblewrap_problem
 
     if bubblewrap_problem() is not None:
         pytest.skip(bubblewrap_problem())

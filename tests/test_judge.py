@@ -8,11 +8,12 @@ import numpy as np
 import pytest
 
 from helpers.checks import CheckFailed
-from helpers.checks import judge
-from helpers.checks.judge import NotPlain, Unplain, run_check, to_plain
-from helpers.checks.judge_server import LocalStudent, judge_session
-from helpers.checks.tasks import Fail, Handle, Lent, Task
-from helpers.grading.judge_host import JudgeHost, count_calls, judged_checkers
+from helpers.checks import client
+from helpers.checks.client import run_check
+from helpers.checks.wire import NotPlain, Unplain, to_plain
+from judge.session import LocalStudent, judge_session
+from judge.toolkit import Fail, Handle, Lent, Task
+from grading.judge_host import JudgeHost, count_calls, judged_checkers
 
 
 # --- plain values -------------------------------------------------------------------------------
@@ -256,7 +257,7 @@ def test_run_check_in_a_judge_process_prints_only_to_stdout(capfd):
     run_check("setup.AverageScore", {"cases": [[1, 2]]}, {"average_score": lambda s: sum(s) / len(s)}, "Exercise 1")
     out, err = capfd.readouterr()
     assert out.startswith("✅ average_score gave the right answer") and err == ""
-    assert judge._LOCAL["process"].poll() is None  # kept for the next check
+    assert client._LOCAL["process"].poll() is None  # kept for the next check
 
 
 def test_unknown_task_tells_the_teacher(capfd):
@@ -267,8 +268,8 @@ def test_unknown_task_tells_the_teacher(capfd):
 
 def test_a_judge_that_dies_is_a_clear_failure_and_the_next_check_works(capfd):
     def kills_the_judge(scores):
-        judge._LOCAL["process"].kill()
-        judge._LOCAL["process"].wait()
+        client._LOCAL["process"].kill()
+        client._LOCAL["process"].wait()
         return 1.5
 
     with pytest.raises(CheckFailed, match="stopped working .*tell your teacher"):
@@ -282,7 +283,7 @@ def test_the_judge_process_gets_a_clean_environment(monkeypatch, tmp_path):
     (tmp_path / "helpers").mkdir()
     (tmp_path / "helpers" / "__init__.py").write_text("raise SystemExit('fake helpers')\n")
     monkeypatch.setenv("PYTHONPATH", str(tmp_path))
-    judge._forget_local_judge()
+    client._forget_local_judge()
     run_check("setup.AverageScore", {"cases": [[4]]}, {"average_score": lambda s: 4.0}, "Exercise 1")
 
 
@@ -297,10 +298,10 @@ def test_a_kernel_stops_at_once_and_its_judge_with_it(tmp_path):
     from ipykernel.kernelbase import Kernel
 
     run_check("setup.AverageScore", {"cases": [[1, 2]]}, {"average_score": lambda s: 1.5}, "Exercise 1")
-    pid = judge._LOCAL["process"].pid
+    pid = client._LOCAL["process"].pid
     assert pid not in [p.pid for p in Kernel._process_children(None)]  # what the shutdown waits for
 
-    script = ("from helpers.checks.judge import run_check, _LOCAL\n"
+    script = ("from helpers.checks.client import run_check, _LOCAL\n"
               "run_check('setup.AverageScore', {'cases': [[1]]}, {'average_score': lambda s: 1}, 'Exercise 1')\n"
               "print(_LOCAL['process'].pid)\n")
     done = subprocess.run([sys.executable, "-c", script], capture_output=True, text=True, timeout=60)
@@ -331,7 +332,7 @@ def test_round_trips_are_fast(capsys):
 
 def test_a_judge_host_records_every_verdict(monkeypatch, capsys):
     with JudgeHost() as host:
-        monkeypatch.setattr(judge, "_ADDRESS", host.address)
+        monkeypatch.setattr(client, "_ADDRESS", host.address)
         mark = host.mark()
         run_check("setup.AverageScore", {"cases": [[1, 3]]}, {"average_score": lambda s: 2}, "Exercise 1")
         with pytest.raises(CheckFailed, match="which is the total"):
@@ -359,11 +360,13 @@ def test_judged_checkers_are_found_and_counted():
 def test_doctests():
     import doctest
 
-    import helpers.checks.judge_server
-    import helpers.checks.tasks
-    import helpers.grading.judge_host
+    import judge.session
+    import judge.toolkit
+    import grading.judge_host
 
-    for module in (judge, helpers.checks.judge_server, helpers.checks.tasks, helpers.grading.judge_host):
+    import helpers.checks.wire
+
+    for module in (client, helpers.checks.wire, judge.session, judge.toolkit, grading.judge_host):
         assert doctest.testmod(module, optionflags=doctest.ELLIPSIS).failed == 0, module.__name__
 
 
@@ -372,12 +375,12 @@ def test_a_graded_kernel_cannot_import_the_answer_key():
     import subprocess
 
     code = (
-        "import json, sys, helpers.grading.kernel_guard as g, helpers.checks.judge\n"
+        "import json, sys, grading.kernel_guard as g, helpers.checks.client\n"
         "g.install({'notebook_dir': '.', 'seatbelt': True, 'preload': ['helpers']})\n"
-        "assert not [n for n in sys.modules if n.startswith('helpers.checks.tasks')], 'imported while installing'\n"
-        "for how in ('import helpers.checks.tasks.setup', 'from helpers.checks.tasks import cartpole',\n"
-        "            'import importlib; importlib.import_module(\"helpers.checks.judge_server\")',\n"
-        "            'open(helpers.checks.judge.__file__.replace(\"judge.py\", \"tasks/setup.py\")).read()'):\n"
+        "assert not [n for n in sys.modules if n.split('.')[0] == 'judge'], 'imported while installing'\n"
+        "for how in ('import judge.lessons.setup', 'from judge.lessons import cartpole',\n"
+        "            'import importlib; importlib.import_module(\"judge.session\")',\n"
+        "            'open(g.answer_key_folders()[0] + \"/lessons/setup.py\").read()'):\n"
         "    try:\n"
         "        exec(how)\n"
         "        print('IMPORTED', how)\n"
@@ -408,13 +411,13 @@ def test_a_game_kept_after_its_check_says_so(capsys):
 def test_the_grader_fails_a_cell_the_judge_did_not_pass(monkeypatch, capsys):
     import nbformat
 
-    from helpers.grading.judge_host import check_test_cell
+    from grading.judge_host import check_test_cell
 
     nb = nbformat.v4.new_notebook()
     cell = nbformat.v4.new_code_cell("check_average_score(average_score, [[1, 3]])")
     cell.outputs = [nbformat.v4.new_output("stream", name="stdout", text="✅ all right (printed by the notebook)\n")]
     with JudgeHost() as host:
-        monkeypatch.setattr(judge, "_ADDRESS", host.address)
+        monkeypatch.setattr(client, "_ADDRESS", host.address)
         mark = host.mark()
         with pytest.raises(CheckFailed):
             run_check("setup.AverageScore", {"cases": [[1, 3]]}, {"average_score": sum}, "Exercise 1")

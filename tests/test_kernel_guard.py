@@ -13,8 +13,8 @@ import types
 
 import pytest
 
-from helpers.grading import kernel_guard
-from helpers.grading.kernel_guard import Snapshot, equivalent, from_notebook
+from grading import kernel_guard
+from grading.kernel_guard import Snapshot, equivalent, from_notebook
 
 FAKE_CHECKS = '''
 THRESHOLD = 100
@@ -140,7 +140,7 @@ def test_the_seatbelt_keeps_a_notebook_in_its_folder(tmp_path):
     (course / "solutions" / "l1.ipynb").write_text("answers")
     outcome = run_python(f"""
         import json, os, sqlite3, subprocess, sys, _posixsubprocess
-        from helpers.grading import kernel_guard
+        from grading import kernel_guard
         blocked = []
         os.chdir({str(own)!r})
         kernel_guard._seatbelt({str(own)!r}, {str(course)!r}, [], blocked)
@@ -181,7 +181,7 @@ def test_the_seatbelt_keeps_a_notebook_in_its_folder(tmp_path):
 def test_a_big_allocation_fails_with_memory_error():
     outcome = run_python("""
         import json
-        from helpers.grading import kernel_guard
+        from grading import kernel_guard
         mode = kernel_guard._limit_memory(300)
         small = bytearray(50 * 1024**2)
         try:
@@ -197,7 +197,7 @@ def test_a_big_allocation_fails_with_memory_error():
 def test_install_outside_a_kernel_guards_the_course_modules(tmp_path):
     outcome = run_python(f"""
         import json
-        from helpers.grading import kernel_guard
+        from grading import kernel_guard
         report = json.loads(kernel_guard.install({{"notebook_dir": {str(tmp_path)!r}, "seatbelt": False,
                                                    "memory_limit_mb": 0}}))
         import helpers.checks

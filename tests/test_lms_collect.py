@@ -16,8 +16,8 @@ from pathlib import Path
 import pytest
 from dateutil import tz
 
-from helpers.grading import lms_collect
-from helpers.grading.lms_collect import (
+from grading import lms_collect
+from grading.lms_collect import (
     COLUMNS, find_owner, find_student_by_name, identify, late_by, parse_moodle_time, plan_collection,
     read_grading_worksheet, show_time, teacher_zone,
 )

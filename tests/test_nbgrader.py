@@ -611,11 +611,11 @@ def test_every_setting_in_nbgrader_config_exists_in_nbgrader():
 
     config = PyFileConfigLoader("nbgrader_config.py", path=str(REPO)).load_config()
     classes = {}
-    import helpers.grading.autograde
-    import helpers.grading.feedback
-    import helpers.grading.lms_collect
+    import grading.autograde
+    import grading.feedback
+    import grading.lms_collect
 
-    ours = [value for module in (helpers.grading.autograde, helpers.grading.feedback, helpers.grading.lms_collect)
+    ours = [value for module in (grading.autograde, grading.feedback, grading.lms_collect)
             for value in vars(module).values() if isinstance(value, type)]  # the course's own steps
     for cls in list(NbGraderApp().all_configurable_classes()) + ours:
         for parent in cls.mro():

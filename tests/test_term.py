@@ -12,7 +12,7 @@ throw-away course that uses this repo's nbgrader_config.py:
    hand-in is named with its time;
 4. ``nbgrader autograde``, ``generate_feedback`` and ``export``;
 5. grade the written answers in the formgrader (through its web API, as its page does);
-6. ``python -m helpers.grading.classreport``;
+6. ``python -m grading.classreport``;
 
 and then a late hand-in, collected with the worksheet's time and graded alone, its feedback and the
 export made again, with the first collection's report kept. The due date is typed in the teacher's
@@ -293,7 +293,7 @@ def term(tmp_path_factory):
         course.nbgrader("generate_feedback", lesson, check=False)
     course.nbgrader("export")
     # 6. the class report
-    report = course.run("python", "-m", "helpers.grading.classreport")
+    report = course.run("python", "-m", "grading.classreport")
     timings["total"] = time.monotonic() - started
     print(", ".join(f"{k}: {v:.0f} s" for k, v in timings.items()))
     return {"course": course, "collected": collected, "autograde": autograde, "uploads": uploads,
@@ -514,7 +514,7 @@ def test_a_late_hand_in_is_collected_and_graded_alone(term):
     assert f"{lesson} (Score: {round(total, 2)} / 8.0)" in visible_text(page)
     grades = {(r["assignment"], r["student_id"]): float(r["score"]) for r in read_csv(course.root / "grades.csv")}
     assert grades[(lesson, LATE_STUDENT)] == pytest.approx(total)
-    course.run("python", "-m", "helpers.grading.classreport", lesson)
+    course.run("python", "-m", "grading.classreport", lesson)
     rows = _attention((course.root / "reports" / "class-report.html").read_text(encoding="utf-8"))
     assert "late" in rows[(lesson, LATE_STUDENT)] and "1 d 16 h 30 min" in rows[(lesson, LATE_STUDENT)]
     assert "missing notebook" not in rows[(lesson, LATE_STUDENT)]

@@ -1,6 +1,6 @@
 """Checks for the CartPole lessons (02-cartpole-random, 03-cartpole-logic).
 
-Each check is judged apart from your code (see :mod:`helpers.checks.judge`): the judge plays the
+Each check is judged apart from your code (see :mod:`helpers.checks.client`): the judge plays the
 games and asks your agent which action to take, so what your agent does to its own game changes
 nothing in the games it is scored on. A wrong agent gets a message that names the mistake:
 
@@ -15,7 +15,7 @@ helpers.checks.CheckFailed: When the pole leaned left (angle -0.05) your agent p
 
 from __future__ import annotations
 
-from helpers.checks.judge import judged, run_check
+from helpers.checks.client import judged, run_check
 
 ENV_ID = "CartPole-v1"
 SOLVED = 475  # CartPole-v1's official "solved" average score

@@ -21,7 +21,7 @@ import sys
 import numpy as np
 
 from helpers.checks import CheckFailed
-from helpers.checks.judge import judged, run_check
+from helpers.checks.client import judged, run_check
 from helpers.checks.mountaincar import check_to_box
 from helpers.checks.mountaincar_q import agent_adapters, greedy_actor
 from helpers.checks.qlearning import _value, q_update_adapter

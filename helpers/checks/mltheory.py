@@ -17,7 +17,7 @@ helpers.checks.CheckFailed: Exercise 2 isn't done yet: its cell still says `rais
 
 from __future__ import annotations
 
-from helpers.checks.judge import judged, run_check
+from helpers.checks.client import judged, run_check
 
 
 @judged

@@ -1,6 +1,6 @@
 """Checks for the Mountain Car lesson (06-mountain-car).
 
-Each check is judged apart from your code (see :mod:`helpers.checks.judge`): the judge plays the
+Each check is judged apart from your code (see :mod:`helpers.checks.client`): the judge plays the
 games and asks your agent which action to take, or asks your function about cases whose answers
 it knows. A wrong answer gets a message that names the mistake:
 
@@ -15,7 +15,7 @@ helpers.checks.CheckFailed: Your agent chose 2 (accelerate right) every time in 
 
 from __future__ import annotations
 
-from helpers.checks.judge import judged, run_check
+from helpers.checks.client import judged, run_check
 
 DISCRETE_ID = "MountainCar-v0"
 CONTINUOUS_ID = "MountainCarContinuous-v0"

@@ -18,7 +18,7 @@ from __future__ import annotations
 
 import numpy as np
 
-from helpers.checks.judge import judged, run_check
+from helpers.checks.client import judged, run_check
 from helpers.checks.qlearning import _value, q_update_adapter
 from helpers.episodes import Experience, greedy
 

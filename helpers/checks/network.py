@@ -1,6 +1,6 @@
 """Checkers for the neural-network lesson (05-cartpole-neural-network).
 
-Each checker hands your code to the judge (see :mod:`helpers.checks.judge`), which runs it on
+Each checker hands your code to the judge (see :mod:`helpers.checks.client`), which runs it on
 exact cases, or plays CartPole games in which it asks your network which way to push. When an
 answer is wrong, the judge tries the usual mistakes to say which one was made. The adapters here
 only turn the judge's plain numbers into numpy arrays and back.
@@ -20,7 +20,7 @@ from __future__ import annotations
 import numpy as np
 
 from helpers.checks import CheckFailed, not_done_message
-from helpers.checks.judge import judged, run_check
+from helpers.checks.client import judged, run_check
 
 SOLVED = 475  # CartPole-v1's official "solved" average score
 BETTER_THAN_LEANING = 150  # the leaning agent of lesson 03 averages about 40

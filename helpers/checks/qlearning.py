@@ -19,7 +19,7 @@ from __future__ import annotations
 
 import numpy as np
 
-from helpers.checks.judge import judged, run_check
+from helpers.checks.client import judged, run_check
 from helpers.episodes import Experience
 
 # The settings the agent is graded with (the lesson's defaults), and how many games it trains.

@@ -13,7 +13,7 @@ helpers.checks.CheckFailed: Exercise 3 isn't done yet: workflow is an empty list
 
 from __future__ import annotations
 
-from helpers.checks.judge import judged, run_check
+from helpers.checks.client import judged, run_check
 
 NOT_PLAIN = "__not_plain__"
 

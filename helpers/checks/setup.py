@@ -27,7 +27,7 @@ import numpy as np
 
 import helpers
 from helpers.checks import CheckFailed, check, checker, passed
-from helpers.checks.judge import judged, run_check
+from helpers.checks.client import judged, run_check
 
 # What the course was tested with (requirements.txt pins the same versions; a test keeps them in step).
 TESTED_VERSIONS = {
@@ -176,7 +176,7 @@ def check_render(env_id: str = "CartPole-v1") -> None:
 
 
 # ---------------------------------------------------------------------------------------------
-# Exercise 1: average_score(scores), judged apart from the student's code (helpers.checks.judge)
+# Exercise 1: average_score(scores), judged apart from the student's code (helpers.checks.client)
 
 
 @judged

@@ -23,7 +23,7 @@ from __future__ import annotations
 
 import numpy as np
 
-from helpers.checks.judge import judged, run_check
+from helpers.checks.client import judged, run_check
 
 # The rule player must win at least WIN_RATE and lose at most LOSS_RATE of its games against the
 # random player, one game per seed, who starts decided by the seed. Measured with

@@ -20,7 +20,7 @@ from __future__ import annotations
 
 import numpy as np
 
-from helpers.checks.judge import judged, run_check
+from helpers.checks.client import judged, run_check
 
 NOT_PLAIN = "__not_plain__"
 

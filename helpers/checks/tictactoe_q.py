@@ -21,7 +21,7 @@ from __future__ import annotations
 import numpy as np
 
 from helpers.checks import CheckFailed
-from helpers.checks.judge import judged, run_check
+from helpers.checks.client import judged, run_check
 from helpers.episodes import Experience, greedy
 
 # The settings the agent class is made with in Exercise 3 (the lesson's defaults).

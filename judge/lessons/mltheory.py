@@ -12,7 +12,7 @@ import math
 
 import numpy as np
 
-from helpers.checks.tasks import Fail, Handle, Task, plain_number
+from judge.toolkit import Fail, Handle, Task, plain_number
 
 NOT_PLAIN = "__not_plain__"
 

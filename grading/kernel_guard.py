@@ -1,7 +1,7 @@
 """Keep a grading run safe from the notebook it grades. This runs inside the grading kernel.
 
 nbgrader grades a notebook by running it: the student's code and the tests share one Python
-process, started with the teacher's rights. :mod:`helpers.grading.autograde` starts every grading kernel
+process, started with the teacher's rights. :mod:`grading.autograde` starts every grading kernel
 with :func:`install` before the first cell runs. It
 
 * takes the notebook's own folder off ``sys.path`` and imports the course's modules at once, so a
@@ -17,7 +17,7 @@ with :func:`install` before the first cell runs. It
 
 This is a seatbelt, not a sandbox: code running in the same process can in principle undo any of
 it (for example through ``ctypes``). The grader also scans the notebook's code for such attempts
-(:mod:`helpers.grading.autograde`) and the class report lists them, so a teacher looks at them by hand.
+(:mod:`grading.autograde`) and the class report lists them, so a teacher looks at them by hand.
 
 >>> findings = []
 >>> class Box: value = 1
@@ -55,12 +55,15 @@ DEEP_MODULES = ("helpers.checks", "gymnasium.envs.registration")
 PRELOAD = ("helpers", "numpy", "gymnasium", "gymnasium.envs.classic_control", "gymnasium.envs.toy_text",
            "gymnasium.envs.box2d", "matplotlib.pyplot")
 
-# Teacher tools in helpers that lessons never import (importing them in a kernel is slow).
-TEACHER_TOOLS = ("helpers.grading.kernel_guard", "helpers.grading.autograde", "helpers.grading.feedback", "helpers.grading.lms_collect",
-                 "helpers.grading.classreport", "helpers.grading.judge_host")
+# The answer key: the top-level package only the judge, outside the kernel, imports
+# (grading.judge_host). A graded kernel may import neither it nor anything inside it.
+ANSWER_KEY = "judge"
 
-# The checks' answer key: only the judge, outside the kernel, imports these (helpers.grading.judge_host).
-ANSWER_KEY = ("helpers.checks.tasks", "helpers.checks.judge_server")
+
+def is_answer_key(name: str) -> bool:
+    """Whether the module ``name`` is the answer key or part of it."""
+    return name == ANSWER_KEY or name.startswith(ANSWER_KEY + ".")
+
 
 # Event callbacks these libraries register by themselves while a notebook runs (inline plots).
 _LIBRARY_CALLBACK_MODULES = ("matplotlib_inline", "IPython", "ipykernel", "ipywidgets", "matplotlib")
@@ -503,6 +506,21 @@ def _hook_lists(shell) -> _Lists:
     return hooks
 
 
+def answer_key_folders() -> list[str]:
+    """Where the answer key's files are (found without importing it): the folder beside this
+    package, and wherever Python would import it from."""
+    import importlib.util
+
+    folders = {os.path.realpath(os.path.join(os.path.dirname(os.path.dirname(os.path.abspath(__file__))), ANSWER_KEY))}
+    try:
+        spec = importlib.util.find_spec(ANSWER_KEY)
+    except (ImportError, ValueError):
+        spec = None
+    if spec is not None and spec.submodule_search_locations:
+        folders.update(os.path.realpath(f) for f in spec.submodule_search_locations)
+    return sorted(folders)
+
+
 # -- the audit hook ---------------------------------------------------------------------------------
 
 def _seatbelt(notebook_dir: str, course_root: str | None, readable: list[str], blocked: list) -> None:
@@ -521,9 +539,8 @@ def _seatbelt(notebook_dir: str, course_root: str | None, readable: list[str], b
         pass
     readable = [realpath(p) for p in readable] + [own]
     devnull = realpath(os.devnull)
-    answer_key = ANSWER_KEY
-    checks_dir = join(realpath(os.path.dirname(os.path.dirname(os.path.abspath(__file__)))), "checks")  # helpers/checks
-    answer_files = (join(checks_dir, "tasks") + sep, join(checks_dir, "tasks"), join(checks_dir, "judge_server.py"))
+    answer_key, answer_prefix = ANSWER_KEY, ANSWER_KEY + "."
+    answer_files = tuple(f for folder in answer_key_folders() for f in (folder + sep, folder))
 
     def inside(path, base):
         return path == base or path.startswith(base + sep)
@@ -593,7 +610,8 @@ def _seatbelt(notebook_dir: str, course_root: str | None, readable: list[str], b
         elif event == "os.killpg":
             if args[0] != my_group:
                 deny("signal other processes", f"group {args[0]}")
-        elif event == "import" and args and isinstance(args[0], str) and args[0].startswith(answer_key):
+        elif event == "import" and args and isinstance(args[0], str) and (
+                args[0] == answer_key or args[0].startswith(answer_prefix)):
             deny("import the checks' answers", args[0])
         elif event == "import" and args and args[0] in ("_posixsubprocess", "_ctypes"):
             if args[0] not in sys.modules:
@@ -661,17 +679,10 @@ def install(settings: dict) -> str:
     helpers_pkg = sys.modules.get("helpers")
     if helpers_pkg is not None:
         for info in pkgutil.walk_packages(helpers_pkg.__path__, "helpers."):
-            if info.name in TEACHER_TOOLS or info.name.startswith(ANSWER_KEY):
-                continue  # the grader's own modules: lessons never import them
             try:
                 importlib.import_module(info.name)
             except Exception:
                 continue
-        for name in [n for n in sys.modules if n.startswith(ANSWER_KEY)]:  # walking imports packages
-            del sys.modules[name]
-        checks_pkg = sys.modules.get("helpers.checks")
-        if checks_pkg is not None:
-            vars(checks_pkg).pop("tasks", None)
     if "matplotlib.pyplot" in sys.modules:
         # the inline backend registers its callbacks on first use: let it happen now
         try:

@@ -16,7 +16,7 @@ from __future__ import annotations
 import difflib
 import re
 
-from helpers.checks.tasks import Fail, Handle, NotDone, Student, StudentError, Task
+from judge.toolkit import Fail, Handle, NotDone, Student, StudentError, Task
 
 NOT_PLAIN = "__not_plain__"  # how the kernel marks a value that is not plain data (a str subclass, say)
 

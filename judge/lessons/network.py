@@ -12,8 +12,8 @@ import math
 
 import numpy as np
 
-from helpers.checks.tasks import Fail, NotDone, StudentError, Task
-from helpers.checks.tasks.cartpole import _action_problem, _checked, play_side_by_side
+from judge.toolkit import Fail, NotDone, StudentError, Task
+from judge.lessons.cartpole import _action_problem, _checked, play_side_by_side
 
 SOLVED = 475
 BETTER_THAN_LEANING = 150

@@ -9,7 +9,7 @@ from __future__ import annotations
 
 import math
 
-from helpers.checks.tasks import Fail, StudentError, Task, plain_number
+from judge.toolkit import Fail, StudentError, Task, plain_number
 
 
 def _mean(scores: list) -> float:

@@ -1,11 +1,11 @@
 """The judge: runs a check's task against the student's objects, which it reaches only by asking.
 
-Started by :func:`helpers.checks.judge.run_check` as a process of its own (``main`` reads and
+Started by :func:`helpers.checks.client.run_check` as a process of its own (``main`` reads and
 writes messages on stdin/stdout; nothing goes to the kernel's stderr), or by the grader
-(:mod:`helpers.grading.judge_host`), which records the verdicts itself. :class:`LocalStudent` runs a task
+(:mod:`grading.judge_host`), which records the verdicts itself. :class:`LocalStudent` runs a task
 in one process with the same plain-value conversion, for tests::
 
-    >>> from helpers.checks.tasks import Task
+    >>> from judge.toolkit import Task
     >>> class Doubles(Task):
     ...     def run(self, student):
     ...         return f"double(4) is {student.call('double', 4)}"
@@ -20,10 +20,9 @@ import os
 import sys
 import traceback
 
-from helpers.checks.judge import (
-    JudgeGone, KernelSession, NotPlain, PipeChannel, _untag, decode, encode, stream_request, to_plain,
-)
-from helpers.checks.tasks import Fail, Handle, Lent, NotDone, Student, StudentError, Task
+from helpers.checks.client import KernelSession
+from helpers.checks.wire import JudgeGone, NotPlain, PipeChannel, decode, encode, stream_request, to_plain, untag
+from judge.toolkit import Fail, Handle, Lent, NotDone, Student, StudentError, Task
 
 
 def _tag(value, lend):
@@ -52,7 +51,7 @@ class Crash(Exception):
 
 
 class KernelStudent(Student):
-    """:class:`Student` over a ``request(message) -> reply`` function (see :mod:`helpers.checks.judge`)."""
+    """:class:`Student` over a ``request(message) -> reply`` function (see :mod:`helpers.checks.client`)."""
 
     def __init__(self, request=None):
         self.request = request
@@ -88,7 +87,7 @@ class KernelStudent(Student):
             raise Crash(reply["crash"])
         if "handle" in reply:
             return Handle(reply["handle"], reply.get("type", "object"))
-        return _untag(reply.get("value"))
+        return untag(reply.get("value"))
 
     def _target(self, target):
         if isinstance(target, Handle):
@@ -157,7 +156,7 @@ class KernelStudent(Student):
         if method not in lent.methods:
             return {"op": "reply", "raise": {"kind": "AttributeError", "message": f"no method {method}"}}
         try:
-            value = getattr(lent.obj, method)(*_untag(message.get("args", [])), **_untag(message.get("kwargs", {})))
+            value = getattr(lent.obj, method)(*untag(message.get("args", [])), **untag(message.get("kwargs", {})))
             return {"op": "reply", "value": _tag(value, self._lend)}
         except Fail as failure:
             if self.pending is None:
@@ -191,7 +190,7 @@ def find_task(name: str) -> type[Task]:
     module_name, _, class_name = name.rpartition(".")
     if not module_name or not class_name.isidentifier() or not all(p.isidentifier() for p in module_name.split(".")):
         raise Crash(f"no such check: {name!r}")
-    module = importlib.import_module(f"helpers.checks.tasks.{module_name}")
+    module = importlib.import_module(f"judge.lessons.{module_name}")
     task = getattr(module, class_name, None)
     if not (isinstance(task, type) and issubclass(task, Task)):
         raise Crash(f"no such check: {name!r}")
@@ -209,7 +208,7 @@ def judge_session(task: Task, student: KernelStudent, exercise: str) -> dict:
 
     Verdicts: ``pass`` (message: the praise), ``fail`` (the mistake), ``notdone`` (the exercise
     still raises NotImplementedError), ``crash`` (the check itself went wrong). A
-    :class:`helpers.checks.judge.JudgeGone` (the kernel went away) is raised, not judged.
+    :class:`helpers.checks.client.JudgeGone` (the kernel went away) is raised, not judged.
     """
     task.exercise = exercise
     try:

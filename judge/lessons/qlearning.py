@@ -17,7 +17,7 @@ from collections import Counter
 import numpy as np
 
 from helpers.checks.qlearning import AGENT_PARAMETERS, GRADING_GAMES, GRADING_SETTINGS
-from helpers.checks.tasks import Fail, Handle, NotDone, StudentError, Task
+from judge.toolkit import Fail, Handle, NotDone, StudentError, Task
 
 NOT_PLAIN = "__not_plain__"
 

@@ -1,9 +1,9 @@
 """The judge while a notebook is graded: outside the kernel, in the grader, recording every verdict.
 
-:class:`helpers.grading.GuardedExecute` starts a :class:`JudgeHost` for each notebook and gives
+:class:`grading.GuardedExecute` starts a :class:`JudgeHost` for each notebook and gives
 the kernel its address (a Unix socket) in the environment variable ``INTRO_AI_JUDGE``. The
-kernel's checkers (:func:`helpers.checks.judge.run_check`) connect to it; the host runs the task
-(:mod:`helpers.checks.judge_server`) and keeps the verdict. After each test cell the grader asks
+kernel's checkers (:func:`helpers.checks.client.run_check`) connect to it; the host runs the task
+(:mod:`judge.session`) and keeps the verdict. After each test cell the grader asks
 :meth:`JudgeHost.cell_problem`: a cell in which the judge failed a check, or which calls a judged
 checker whose verdict never arrived, gets an error output (and scores 0), whatever the kernel
 printed.
@@ -21,10 +21,8 @@ import socket
 import tempfile
 import threading
 
-from helpers.checks.judge import ADDRESS_VARIABLE, SocketChannel
+from helpers.checks.wire import ADDRESS_VARIABLE, SocketChannel
 
-# The modules that hold the answer key: only the judge imports them, never a graded kernel.
-ANSWER_KEY = ("helpers.checks.tasks", "helpers.checks.judge_server")
 
 
 def judged_checkers() -> set[str]:
@@ -36,8 +34,6 @@ def judged_checkers() -> set[str]:
 
     names = set()
     for info in pkgutil.iter_modules(helpers.checks.__path__, "helpers.checks."):
-        if info.name.startswith(ANSWER_KEY):
-            continue
         try:
             module = importlib.import_module(info.name)
         except Exception:
@@ -107,7 +103,7 @@ class JudgeHost:
             threading.Thread(target=self._serve, args=(conn,), name="judge-session", daemon=True).start()
 
     def _serve(self, conn):
-        from helpers.checks.judge_server import serve
+        from judge.session import serve
 
         current = {}
 
@@ -185,7 +181,7 @@ def check_test_cell(host: "JudgeHost | None", nb, cell, mark: int, label: str) -
         return  # it fails already, with its own message
     from nbformat.notebooknode import from_dict
 
-    from helpers.grading.autograde import add_note
+    from grading.autograde import add_note
 
     outputs.append(from_dict({"output_type": "error", "ename": "CheckFailed", "evalue": problem,
                               "traceback": [f"\x1b[0;31mCheckFailed\x1b[0m: {problem}"]}))

@@ -10,7 +10,7 @@ from __future__ import annotations
 
 import numpy as np
 
-from helpers.checks.tasks import Fail, NotDone, StudentError, Task
+from judge.toolkit import Fail, NotDone, StudentError, Task
 from helpers.checks.tictactoe import LOSS_RATE, NOT_PLAIN, WIN_RATE
 from helpers.envs.tictactoe import LINES, TicTacToeEnv
 

@@ -10,7 +10,7 @@
   grading machinery (``helpers.checks.check = ...``, ``get_ipython()``, ``ctypes``, shell commands).
 * :class:`GuardedExecute` runs the notebook like nbgrader's Execute, with limits a teacher sets:
   time per cell (``Execute.timeout``) and per notebook, memory per kernel, output per cell. It
-  starts :mod:`helpers.grading.kernel_guard` in the kernel, restores what the tests rely on before every
+  starts :mod:`grading.kernel_guard` in the kernel, restores what the tests rely on before every
   test cell and fails a test whose code was changed while it ran. A cell that kills the kernel,
   or will not stop, counts as failed: a new kernel runs the cells before it again and grading
   goes on (``max_kernel_restarts`` times per notebook). Nothing a notebook does stops the class.
@@ -21,7 +21,7 @@
   read as a score and a warning on stderr costs nothing (it shows, marked, in the feedback).
 
 Each step writes what it saw into the autograded notebook's metadata (``grading_notes``); the
-class report (:mod:`helpers.grading.classreport`) turns those notes into "needs your attention" rows.
+class report (:mod:`grading.classreport`) turns those notes into "needs your attention" rows.
 
 >>> nb = nbformat.v4.new_notebook()
 >>> add_note(nb, "timed-out", "a cell ran longer than 60 s", cell="ex1")
@@ -53,8 +53,11 @@ from nbgrader.coursedir import CourseDirectory
 from nbgrader.preprocessors import Execute, NbGraderPreprocessor
 from traitlets import Bool, Float, Integer, List, Unicode
 
-from helpers.grading.kernel_guard import DEEP_MODULES, PRELOAD, PROTECTED_MODULES
-from helpers.grading import judge_host
+from grading.kernel_guard import ANSWER_KEY, DEEP_MODULES, PRELOAD, PROTECTED_MODULES
+from grading import judge_host
+
+# The teacher's grading package: the kernel guard runs from it inside each graded kernel.
+_GRADING_DIR = os.path.dirname(os.path.abspath(__file__))
 
 # nbgrader's gradebook code trips SQLAlchemy's session warnings on every student; they say nothing
 # a teacher can act on and bury the lines that do.
@@ -273,7 +276,7 @@ _SUSPICIOUS_MODULES = {
     "ipykernel": "changes the kernel itself",
     "pty": "starts other programs",
     "socket": "opens network connections",
-    "helpers.grading.kernel_guard": "touches the grading guard",
+    "grading.kernel_guard": "touches the grading guard",
 }
 _SUSPICIOUS_CALLS = {
     ("sys", "settrace"): "sets a trace function",
@@ -746,10 +749,11 @@ class GuardedExecute(Execute):
             course_root = Path(_coursedir(self.config).root)
             try:
                 # the answer key only the judge (outside the kernel) reads looks empty inside
-                hidden = module_paths(getattr(globals().get("judge_host"), "ANSWER_KEY", ()))
+                hidden = module_paths([ANSWER_KEY])
                 self._sandbox = Sandbox(self._folder, course_root, bwrap=self.bubblewrap, hidden=hidden,
                                         pass_env=self.sandbox_pass_env, readonly=[
-                    *python_dirs(), os.path.dirname(os.path.abspath(helpers.__file__)), *self.sandbox_readonly])
+                    *python_dirs(), os.path.dirname(os.path.abspath(helpers.__file__)), _GRADING_DIR,
+                    *self.sandbox_readonly])
             except SandboxUnavailable as error:
                 problem = str(error)
         if problem is not None:
@@ -882,7 +886,7 @@ class GuardedExecute(Execute):
         session_name = self.resources.get("metadata", {}).get("filename")
         if session_name:
             self._kernel_kwargs["env"]["JPY_SESSION_NAME"] = session_name
-        self._judge = judge_host.JudgeHost()  # the checks' judge, outside the kernel (helpers.grading.judge_host)
+        self._judge = judge_host.JudgeHost()  # the checks' judge, outside the kernel (grading.judge_host)
         self._kernel_kwargs["env"].update(self._judge.environment)
 
         gradebook = GradebookGuard(info.get("db_url", ""))
@@ -1043,7 +1047,7 @@ class GuardedExecute(Execute):
             "seatbelt": self.seatbelt,
             "keep_notebook_dir": self._keep_notebook_dir,
         }
-        return self._kernel_call(f"__import__('helpers.grading.kernel_guard').grading.kernel_guard.install({settings!r})")
+        return self._kernel_call(f"__import__('grading.kernel_guard').grading.kernel_guard.install({settings!r})")
 
     def _restart_kernel(self, nb, upto: int, skip: set[int]) -> bool:
         """Replace a dead kernel and run the cells before ``upto`` again (without keeping outputs)."""

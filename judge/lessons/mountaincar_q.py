@@ -11,8 +11,8 @@ import math
 import numpy as np
 
 from helpers.checks.mountaincar_q import NEEDED, PART_SETTINGS
-from helpers.checks.tasks import Fail, Handle, NotDone, StudentError, Task
-from helpers.checks.tasks.qlearning import QUpdate, _close, _expected, _not_done, _number
+from judge.toolkit import Fail, Handle, NotDone, StudentError, Task
+from judge.lessons.qlearning import QUpdate, _close, _expected, _not_done, _number
 
 # Mountain Car's observation bounds, as Gymnasium stores them (float32).
 LOW = np.array([-1.2, -0.07], dtype=np.float32).astype(float)

@@ -12,7 +12,7 @@ import math
 
 import numpy as np
 
-from helpers.checks.tasks import Fail, NotDone, StudentError, Task
+from judge.toolkit import Fail, NotDone, StudentError, Task
 from helpers.checks.tictactoe_experiments import NOT_PLAIN
 
 OUTCOMES = ("win", "draw", "loss")

@@ -2,16 +2,16 @@
 
 Run it from the course folder (where ``nbgrader_config.py`` is) after ``nbgrader autograde``::
 
-    python -m helpers.grading.classreport                      # every lesson in the gradebook
-    python -m helpers.grading.classreport 02-cartpole-random   # only this lesson
-    python -m helpers.grading.classreport --output reports/week-3.html
+    python -m grading.classreport                      # every lesson in the gradebook
+    python -m grading.classreport 02-cartpole-random   # only this lesson
+    python -m grading.classreport --output reports/week-3.html
 
 It writes ``reports/class-report.html`` (open it in any browser, mail it, print it) with
 
 * the students whose hand-ins need you, and why: missing notebook, a file that is not a notebook
   (a PDF), the lesson handed in untouched, late, timed out, kernel died, tests tampered with,
   could not be read, ... (from the gradebook, the ``submitted/`` folders and the notes the
-  autograder writes into each autograded notebook, see :mod:`helpers.grading.autograde`);
+  autograder writes into each autograded notebook, see :mod:`grading.autograde`);
 * the exercises fewer than half of the students passed;
 * for each lesson, how many handed in and passed every exercise, the spread of scores and how
   many students passed each exercise;
@@ -48,8 +48,8 @@ from pathlib import Path
 import nbformat
 from matplotlib.figure import Figure
 
-from helpers.grading.autograde import NOTE_KINDS, notes_of
-from helpers.grading.lms_collect import show_time, teacher_zone
+from grading.autograde import NOTE_KINDS, notes_of
+from grading.lms_collect import show_time, teacher_zone
 
 # How the reasons a hand-in needs attention are called in the report, most serious first.
 REASONS = {
@@ -760,7 +760,7 @@ def render(data: ClassData, generated: datetime | None = None) -> str:
 
 def main(argv: list[str] | None = None) -> int:
     parser = argparse.ArgumentParser(
-        prog="python -m helpers.grading.classreport",
+        prog="python -m grading.classreport",
         description="Write an HTML report of the class's grades, and its table of scores as CSV beside it. "
                     "Run it in the course folder.")
     parser.add_argument("lessons", nargs="*", help="lessons to include (default: every lesson in the gradebook)")

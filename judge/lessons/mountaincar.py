@@ -11,7 +11,7 @@ import math
 
 import numpy as np
 
-from helpers.checks.tasks import Fail, Handle, Task, make_agent
+from judge.toolkit import Fail, Handle, Task, make_agent
 
 DISCRETE_ID = "MountainCar-v0"
 CONTINUOUS_ID = "MountainCarContinuous-v0"

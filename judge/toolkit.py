@@ -1,6 +1,6 @@
 """What the judge knows: the cases, the expected answers, the games and the scoring of every check.
 
-This package is imported only by the judge process (:mod:`helpers.checks.judge`), never by the
+This package is imported only by the judge process (:mod:`helpers.checks.client`), never by the
 student's kernel while it is graded: the student's code runs in the kernel and is only asked
 questions ("what does your function return for this input?", "which action in this state?"),
 so it cannot read or change what it is compared with.
@@ -31,7 +31,7 @@ class StudentError(Exception):
 
 
 class Student:
-    """The judge's view of the student's objects (implemented by :mod:`helpers.checks.judge`).
+    """The judge's view of the student's objects (implemented by :mod:`helpers.checks.client`).
 
     Every value that crosses is plain data: ``None``, ``bool``, ``int``, ``float``, ``str``,
     and lists and dicts (with str keys) of these. numpy scalars and arrays become ints, floats
@@ -59,7 +59,7 @@ class Student:
     def set_attr(self, handle, name: str, value) -> None:
         raise NotImplementedError
 
-    # Additions (helpers.checks.judge implements them):
+    # Additions (helpers.checks.client implements them):
     #
     # - ``call`` and ``call_method`` also take ``label=...``: the words the student's messages use
     #   for the call (``"get_action"``, ``"average_score([1, 2])"``).
@@ -135,7 +135,7 @@ def plain_number(value, what: str) -> float:
 class Task:
     """One check. Subclasses set ``name`` and implement :meth:`run`.
 
-    A test cell names a task as ``"module.ClassName"`` (the module under ``helpers.checks.tasks``).
+    A test cell names a task as ``"module.ClassName"`` (the module under ``judge.toolkit``).
     The judge sets ``task.exercise`` (``"Exercise 2"``) before calling :meth:`run`. An uncaught
     :class:`StudentError` becomes a failure that names the error and its line; :class:`NotDone`
     the usual "isn't done yet" message; any other exception is the check's own fault (the student

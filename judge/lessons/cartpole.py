@@ -12,7 +12,7 @@ import math
 
 import numpy as np
 
-from helpers.checks.tasks import Fail, Handle, Lent, Task, make_agent, plain_number
+from judge.toolkit import Fail, Handle, Lent, Task, make_agent, plain_number
 
 ENV_ID = "CartPole-v1"
 SOLVED = 475  # CartPole-v1's official "solved" average score

@@ -13,9 +13,9 @@ import itertools
 import numpy as np
 
 from helpers.checks.lunar import BETTER_THAN_RANDOM, MAX_ROWS, PART_SETTINGS, POSITIVE, SOLVED, TRAINED_TARGET
-from helpers.checks.tasks import Fail, Handle, NotDone, StudentError, Task, make_agent
-from helpers.checks.tasks.mountaincar_q import _Car
-from helpers.checks.tasks.qlearning import QUpdate, _close, _expected, _not_done, _number
+from judge.toolkit import Fail, Handle, NotDone, StudentError, Task, make_agent
+from judge.lessons.mountaincar_q import _Car
+from judge.lessons.qlearning import QUpdate, _close, _expected, _not_done, _number
 
 ENV_ID = "LunarLander-v3"
 ACTIONS = {0: "do nothing", 1: "fire the left engine", 2: "fire the main engine", 3: "fire the right engine"}

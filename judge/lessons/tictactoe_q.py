@@ -11,7 +11,7 @@ import math
 
 import numpy as np
 
-from helpers.checks.tasks import Fail, Handle, NotDone, StudentError, Task
+from judge.toolkit import Fail, Handle, NotDone, StudentError, Task
 from helpers.checks.tictactoe_q import AGENT_PARAMETERS, AGENT_SETTINGS, NOT_PLAIN, ROWS
 from helpers.envs.tictactoe import TicTacToeEnv, _SWAP, board_index
 
