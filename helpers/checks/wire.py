@@ -193,3 +193,37 @@ def stream_request(channel, handle):
             channel.send(handle(incoming))
 
     return request
+
+
+# -- answers the kernel marks before they cross ------------------------------------------------------
+
+NOT_PLAIN = "__not_plain__"  # the key of the mark for a value that cannot cross as plain data
+
+
+def plain_or_named(value, *, nested: bool = False):
+    """``value`` as plain data if it is a number, True/False, a word or None (numpy's scalars and
+    0-d arrays too); with ``nested``, also lists, tuples, arrays and str-keyed dicts of these.
+    Anything else becomes ``{NOT_PLAIN: its type's name}``, so the judge can say what it got.
+
+    >>> import numpy as np
+    >>> plain_or_named(np.int64(3)), plain_or_named(np.array(2.5)), plain_or_named([1])
+    (3, 2.5, {'__not_plain__': 'list'})
+    >>> plain_or_named({"a": (1, np.float32(0.5))}, nested=True)
+    {'a': [1, 0.5]}
+    """
+    kind = type(value)
+    if value is None or kind in (bool, int, float, str):
+        return value
+    np = _numpy()
+    if np is not None:
+        if kind is np.ndarray and value.shape == () and value.dtype.kind in "biuf":
+            value, kind = value[()], type(value[()])
+        if isinstance(value, (np.bool_, np.integer, np.floating)) and kind.__module__ == "numpy":
+            return value.item()
+        if nested and kind is np.ndarray:
+            return [plain_or_named(item, nested=True) for item in value.tolist()]
+    if nested and kind in (list, tuple):
+        return [plain_or_named(item, nested=True) for item in value]
+    if nested and kind is dict:
+        return {str(key): plain_or_named(item, nested=True) for key, item in value.items()}
+    return {NOT_PLAIN: kind.__name__}
