@@ -91,25 +91,20 @@ def run_episode(
     if on_step is not None:
         on_step(env)
     total, steps, terminated, truncated = 0.0, 0, False, False
-    step, teach = env.step, agent.train if learn else None
+    teach = agent.train if learn else None
     limit = max_steps if max_steps is not None else float("inf")
     while not (terminated or truncated) and steps < limit:
         action = choose(state)
-        next_state, reward, terminated, truncated, info = step(action)
+        next_state, reward, terminated, truncated, info = env.step(action)
         reward = float(reward)
         if teach is not None:
-            # tuple.__new__ makes the same Experience as Experience(...), without a Python call:
-            # on the fastest games this loop's own work shows beside the game's
-            teach(_new_tuple(Experience, (state, action, next_state, reward, bool(terminated))))
+            teach(Experience(state, action, next_state, reward, bool(terminated)))
         if on_step is not None:
             on_step(env)
         total += reward
         steps += 1
         state = next_state
     return EpisodeResult(total, steps, bool(terminated), bool(truncated), info)
-
-
-_new_tuple = tuple.__new__
 
 
 def train(

@@ -16,7 +16,7 @@ class InvalidActionError(ValueError):
     """An agent chose an action the game does not accept."""
 
 
-class ValidateAction(gym.Wrapper):
+class ValidateAction(gym.Wrapper, gym.utils.RecordConstructorArgs):
     """Check every action before the game sees it, and explain the problem in plain words.
 
     Example:
@@ -30,22 +30,28 @@ class ValidateAction(gym.Wrapper):
     """
 
     def __init__(self, env: gym.Env, action_names: dict[int, str] | None = None):
-        super().__init__(env)
+        # recorded in the env's spec, so that gym.make(env.spec) makes the same game
+        gym.utils.RecordConstructorArgs.__init__(self, action_names=action_names)
+        gym.Wrapper.__init__(self, env)
         spec = env.spec
         self._env_id = spec.id if spec is not None else type(env.unwrapped).__name__
         self._names = action_names if action_names is not None else action_names_for(self._env_id)
-        self._fits_space = env.action_space
-        self._fits = plain_fit(self._fits_space)
+        self.action_space = env.action_space
+
+    @property
+    def action_space(self) -> gym.Space:
+        """The actions this wrapper lets through; setting it changes what is checked."""
+        return self._checked_space
+
+    @action_space.setter
+    def action_space(self, space: gym.Space) -> None:
+        self._checked_space = space
+        # a quick test for plainly valid actions: the full explanation costs about as much as a step
+        self._fits = plain_fit(space)
 
     def step(self, action):
-        # Plainly valid actions skip the explanation machinery: it costs about as much as a step.
-        # Only this wrapper's own space can change after it is made (`env.action_space = ...`);
-        # reading it through the property would ask every wrapper below, on every step.
-        if self._action_space is not None and self._action_space is not self._fits_space:
-            self._fits_space = self._action_space
-            self._fits = plain_fit(self._fits_space)
         if not self._fits(action):
-            problem = action_problem(action, self._fits_space, self._names)
+            problem = action_problem(action, self._checked_space, self._names)
             if problem is not None:
                 raise InvalidActionError(f"{self._env_id}: {problem}")
         return self.env.step(action)

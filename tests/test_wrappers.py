@@ -111,3 +111,17 @@ def test_a_changed_action_space_is_checked_against_the_new_one():
     env.action_space = gym.spaces.Discrete(1)
     with pytest.raises(InvalidActionError, match="out of range"):
         env.step(1)
+
+
+def test_the_spec_makes_the_same_game_again():
+    """ValidateAction records its arguments, so Gymnasium can remake a course game from its spec."""
+    env = gym.make(make("FrozenLake-v1").spec)
+    assert isinstance(env, ValidateAction) and env.render_mode == "rgb_array"
+    env.reset(seed=0)
+    with pytest.raises(InvalidActionError, match="^FrozenLake-v1: "):
+        env.step(7)
+    names = {0: "stay", 1: "move"}
+    again = gym.make(ValidateAction(gym.make("CartPole-v1"), action_names=names).spec)
+    again.reset(seed=0)
+    with pytest.raises(InvalidActionError, match=r"0 \(stay\) or 1 \(move\)"):
+        again.step(2)
