@@ -23,6 +23,7 @@ import traceback
 from helpers.checks.client import KernelSession
 from helpers.checks.wire import JudgeGone, NotPlain, PipeChannel, decode, encode, stream_request, to_plain, untag
 from judge.toolkit import Fail, Handle, Lent, NotDone, Student, StudentError, Task
+from judge.verdicts import crash_message, hint_for, unfinished_message
 
 
 def _tag(value, lend):
@@ -66,18 +67,19 @@ class KernelStudent(Student):
             self.lent[number] = lent
         return {"__lent__": number, "type": lent.type_name, "methods": list(lent.methods)}
 
-    def _ask(self, message):
-        return self._answer(self.request(message))
+    def _ask(self, message, hint=None):
+        return self._answer(self.request(message), hint)
 
-    def _answer(self, reply):
+    def _answer(self, reply, hint=None):
         if self.pending is not None:
             raise self.pending
         if "notdone" in reply:
             raise NotDone()
         if "error" in reply:
             error = reply["error"]
-            failure = StudentError(error.get("kind", "Error"), error.get("message", ""))
-            failure.where, failure.label = error.get("where", ""), error.get("label", "")
+            failure = StudentError(error.get("kind", "Error"), error.get("message", ""),
+                                   where=error.get("where", ""), label=error.get("label", ""))
+            failure.hint = hint_for(hint, failure)
             raise failure
         if "rejected" in reply:
             raise Fail(reply["rejected"])
@@ -99,17 +101,17 @@ class KernelStudent(Student):
     def _args(self, args, kwargs):
         return [_tag(a, self._lend) for a in args], {k: _tag(v, self._lend) for k, v in kwargs.items()}
 
-    def call(self, target, *args, label=None, **kwargs):
+    def call(self, target, *args, label=None, hint=None, **kwargs):
         args, kwargs = self._args(args, kwargs)
         return self._ask({"op": "call", "target": self._target(target), "args": args, "kwargs": kwargs,
-                          "label": label})
+                          "label": label}, hint)
 
-    def call_method(self, handle, method: str, *args, label=None, **kwargs):
+    def call_method(self, handle, method: str, *args, label=None, hint=None, **kwargs):
         args, kwargs = self._args(args, kwargs)
         return self._ask({"op": "call_method", "target": self._target(handle), "method": method,
-                          "args": args, "kwargs": kwargs, "label": label})
+                          "args": args, "kwargs": kwargs, "label": label}, hint)
 
-    def call_many(self, calls, method: str | None = None, label=None) -> list:
+    def call_many(self, calls, method: str | None = None, label=None, hint=None) -> list:
         """``target(*args)``, or ``target.method(*args)``, for each ``(target, args)`` in one round trip.
 
         The first call that fails raises, as it would on its own; the calls after it are not made.
@@ -125,14 +127,14 @@ class KernelStudent(Student):
             return []
         reply = self.request({"op": "batch", "calls": questions})
         if "replies" not in reply:
-            return [self._answer(reply)]  # raises: the kernel could not run the batch
-        values = [self._answer(answer) for answer in reply["replies"]]
+            return [self._answer(reply, hint)]  # raises: the kernel could not run the batch
+        values = [self._answer(answer, hint) for answer in reply["replies"]]
         if len(values) < len(questions):
             raise Crash("the student's kernel stopped a batch of calls without saying why")
         return values
 
-    def get_attr(self, handle, name: str):
-        return self._ask({"op": "get_attr", "target": self._target(handle), "name": name})
+    def get_attr(self, handle, name: str, label=None, hint=None):
+        return self._ask({"op": "get_attr", "target": self._target(handle), "name": name, "label": label}, hint)
 
     def set_attr(self, handle, name: str, value) -> None:
         args, _ = self._args([value], {})
@@ -197,17 +199,14 @@ def find_task(name: str) -> type[Task]:
     return task
 
 
-def student_error_message(error: StudentError) -> str:
-    where, label = getattr(error, "where", ""), getattr(error, "label", "")
-    return (f"{label or 'Your code'} crashed with {error.kind}: {error.message}" + (f" ({where})" if where else "")
-            + ". Fix that error, run your cell again, then run this test again.")
-
-
 def judge_session(task: Task, student: KernelStudent, exercise: str) -> dict:
     """Run one task; the reply the kernel gets: ``{"op": "reply", "verdict": ..., "message": ...}``.
 
-    Verdicts: ``pass`` (message: the praise), ``fail`` (the mistake), ``notdone`` (the exercise
-    still raises NotImplementedError), ``crash`` (the check itself went wrong). A
+    Verdicts: ``pass`` (message: the praise), ``fail`` (the mistake, or a crash of the student's
+    code in the words of :mod:`judge.verdicts`), ``notdone`` (the exercise still raises
+    NotImplementedError; message: the usual sentence), ``crash`` (the check itself went wrong). A
+    not-done the task words itself (``NotDone("...")`` or ``task.not_done``) keeps the verdict
+    ``fail`` with ``"not_done": True``, so the grader's feedback shows the task's words. A
     :class:`helpers.checks.client.JudgeGone` (the kernel went away) is raised, not judged.
     """
     task.exercise = exercise
@@ -220,12 +219,15 @@ def judge_session(task: Task, student: KernelStudent, exercise: str) -> dict:
             if student.pending is not None:
                 raise student.pending from None
             raise
-    except NotDone:
-        message, verdict = "", "notdone"
+    except NotDone as error:
+        message = unfinished_message(error, exercise, task.not_done)
+        if str(error) or task.not_done:
+            return {"op": "reply", "verdict": "fail", "message": message, "not_done": True}
+        verdict = "notdone"
     except Fail as failure:
         message, verdict = str(failure), "fail"
     except StudentError as error:
-        message, verdict = student_error_message(error), "fail"
+        message, verdict = crash_message(error, task.crash_hint), "fail"
     except JudgeGone:
         raise
     except Exception as error:

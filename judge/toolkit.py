@@ -19,15 +19,23 @@ class Fail(Exception):
 
 
 class NotDone(Exception):
-    """The student's code raised ``NotImplementedError``: the exercise is not started."""
+    """The exercise is not started: the student's code raised ``NotImplementedError``.
+
+    Raise it with words of its own (``NotDone("Exercise 3 isn't done yet: agent is still None.")``)
+    for an exercise that is plainly not started; without words the task's ``not_done`` or the usual
+    sentence is shown (:mod:`judge.verdicts`).
+    """
 
 
 class StudentError(Exception):
-    """The student's code raised an error (``kind`` is its class name, ``message`` its text)."""
+    """The student's code raised an error: ``kind`` is its class name, ``message`` its text,
+    ``where`` the line of the student's code, ``label`` the words for the call that crashed and
+    ``hint`` what the lesson adds to the crash sentence (:mod:`judge.verdicts`)."""
 
-    def __init__(self, kind: str, message: str):
+    def __init__(self, kind: str, message: str, where: str = "", label: str = "", hint: str = ""):
         super().__init__(f"{kind}: {message}")
         self.kind, self.message = kind, message
+        self.where, self.label, self.hint = where, label, hint
 
 
 class Student:
@@ -62,7 +70,8 @@ class Student:
     # Additions (helpers.checks.client implements them):
     #
     # - ``call`` and ``call_method`` also take ``label=...``: the words the student's messages use
-    #   for the call (``"get_action"``, ``"average_score([1, 2])"``).
+    #   for the call (``"get_action"``, ``"average_score([1, 2])"``), and ``hint=...``: what a crash
+    #   in that call adds to the crash sentence (see :mod:`judge.verdicts`).
     # - Arguments may be numpy arrays (the student's code gets a numpy array back), tuples,
     #   :class:`Handle` s, and :class:`Lent` objects (the judge's own objects: the student's code
     #   gets a stand-in whose listed methods the judge answers, so nested calls work: a game the
@@ -135,16 +144,19 @@ def plain_number(value, what: str) -> float:
 class Task:
     """One check. Subclasses set ``name`` and implement :meth:`run`.
 
-    A test cell names a task as ``"module.ClassName"`` (the module under ``judge.toolkit``).
-    The judge sets ``task.exercise`` (``"Exercise 2"``) before calling :meth:`run`. An uncaught
-    :class:`StudentError` becomes a failure that names the error and its line; :class:`NotDone`
-    the usual "isn't done yet" message; any other exception is the check's own fault (the student
-    is told to tell their teacher).
+    A test cell names a task as ``"module.ClassName"`` (the module under ``judge.lessons``).
+    The judge sets ``task.exercise`` (``"Exercise 2"``) before calling :meth:`run`. A task never
+    catches :class:`StudentError` or :class:`NotDone`: the judge turns them into the crash and
+    not-done sentences of :mod:`judge.verdicts`, with ``crash_hint`` added to a crash that carries
+    no hint of its own and ``not_done`` (with ``{exercise}``) instead of the usual not-done sentence.
+    Any other exception is the check's own fault (the student is told to tell their teacher).
     """
 
     exercise = "This exercise"
 
     name = ""
+    crash_hint = None  # a string, a dict by error kind, or a function of the error (judge.verdicts.hint_for)
+    not_done = ""
 
     def __init__(self, **params):
         self.params = params

@@ -110,7 +110,7 @@ def test_a_list_of_mistakes_keeps_its_bullets():
 
 
 def test_an_unfinished_exercise_says_so_once():
-    text = render_failure(helpers.checks.not_done_message("Exercise 1"), "Exercise 1")
+    text = render_failure(helpers.checks.not_done_message("Exercise 1"), "Exercise 1", not_done=True)
     assert text.startswith("⏳ Exercise 1 is not done yet (CheckFailed)\nExercise 1 isn't done yet:")
     assert text.count("run this test again") == 1
 

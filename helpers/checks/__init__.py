@@ -31,21 +31,25 @@ WIDTH = 100  # characters per line of a failure: JupyterLab and the feedback pag
 class CheckFailed(AssertionError):
     """A student's answer is not right yet; the message says why.
 
-    ``exercise`` (say "Exercise 2") names the exercise in the block Jupyter shows.
+    ``exercise`` (say "Exercise 2") names the exercise in the block Jupyter shows; ``not_done``
+    says the exercise is not started (⏳ instead of ❌), as the judge's verdict or :func:`attempt` found.
     """
 
-    def __init__(self, message: str = "", exercise: str | None = None):
+    def __init__(self, message: str = "", exercise: str | None = None, not_done: bool = False):
         super().__init__(message)
-        self.exercise = exercise
+        self.exercise, self.not_done = exercise, not_done
 
     def _render_traceback_(self) -> list[str]:
         # IPython shows these lines instead of a traceback; the error output keeps ename CheckFailed.
-        return render_failure(str(self), self.exercise).split("\n")
+        return render_failure(str(self), self.exercise, not_done=self.not_done).split("\n")
 
 
-def render_failure(message: str, exercise: str | None = None, width: int = WIDTH) -> str:
-    """The block a student sees for a failed check, every line at most ``width`` characters."""
-    done = "isn't done yet" not in message
+def render_failure(message: str, exercise: str | None = None, width: int = WIDTH, not_done: bool = False) -> str:
+    """The block a student sees for a failed check, every line at most ``width`` characters.
+
+    ``not_done`` (the exercise is not started) heads it with ⏳ and adds no "change your answer" line.
+    """
+    done = not not_done
     if exercise:
         title = f"❌ {exercise} is not right yet (CheckFailed)" if done else f"⏳ {exercise} is not done yet (CheckFailed)"
     else:
@@ -186,4 +190,4 @@ def attempt(function, *args, exercise: str = "This exercise", **kwargs):
     try:
         return function(*args, **kwargs)
     except NotImplementedError:
-        raise CheckFailed(not_done_message(exercise), exercise) from None
+        raise CheckFailed(not_done_message(exercise), exercise, not_done=True) from None

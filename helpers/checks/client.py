@@ -28,7 +28,7 @@ import traceback
 import _socket
 from _socket import socket as _CSocket  # the C type: its methods cannot be swapped from Python
 
-from helpers.checks import CheckFailed, attempt, checker, passed
+from helpers.checks import CheckFailed, checker, not_done_message, passed
 from helpers.checks.wire import (
     ADDRESS_VARIABLE, JudgeGone, NotPlain, PipeChannel, SocketChannel, Unplain, stream_request, to_plain, untag,
 )
@@ -284,18 +284,11 @@ def _crash(detail: str) -> CheckFailed:
     return CheckFailed(f"The checker itself stopped working{detail}. {TELL_TEACHER}")
 
 
-def _not_done(exercise):
-    def stub():
-        raise NotImplementedError
-
-    attempt(stub, exercise=exercise)  # raises the usual "isn't done yet" CheckFailed
-
-
 def run_check(task: str, params: dict, objects: dict, exercise: str) -> None:
     """Have the judge run ``task`` with ``params`` on the student's ``objects``; show its verdict.
 
     ``task`` names a :class:`judge.toolkit.Task` as ``"module.ClassName"`` (module under
-    ``judge.toolkit``); ``params`` must be plain data (ranges become lists); ``objects``
+    ``judge.lessons``); ``params`` must be plain data (ranges become lists); ``objects``
     maps the names the task calls to the student's objects. Prints the praise, or raises
     :class:`CheckFailed` with the judge's message.
     """
@@ -327,9 +320,9 @@ def run_check(task: str, params: dict, objects: dict, exercise: str) -> None:
         passed(message)
         return
     if verdict == "notdone":
-        _not_done(exercise)
+        raise CheckFailed(not_done_message(exercise), exercise, not_done=True)
     if verdict == "fail":
-        raise CheckFailed(message)
+        raise CheckFailed(message, not_done=reply.get("not_done") is True)
     raise _crash(message)
 
 

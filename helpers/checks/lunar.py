@@ -190,7 +190,7 @@ def check_lander_agent(agent_class, state_of, to_box=None, chosen=None, *, seed:
     if chosen is None and to_box is not None:
         raise CheckFailed(f"{exercise} isn't done yet: CHOSEN is still None. Make it your list of (index, low, "
                           "high, boxes) and ROWS the product of your numbers of boxes, run their cell, then run "
-                          "this test again.", exercise)
+                          "this test again.", exercise, not_done=True)
     params = {"seed": int(seed), "chosen": None if chosen is None else _chosen(chosen)}
     run_check("lunar.LanderAgent", params,
               {**agent_adapters(agent_class), "table": _lander_table, "row": _lander_row,

@@ -140,7 +140,7 @@ def check_trained_agent(agent, agent_class=None, *, seed: int = 0, games: int = 
     if agent is None:
         raise CheckFailed(f"{exercise} isn't done yet: there is no trained agent (`agent` is None). Finish "
                           "Exercises 1 to 3, run the training cell above to the end, then run this test again.",
-                          exercise)
+                          exercise, not_done=True)
     if isinstance(agent, type):
         raise CheckFailed("Give the trained agent, check_trained_agent(agent), not its class: the class has "
                           "learned nothing.")
