@@ -7,6 +7,8 @@ parts:
     chapters:
       - file: student-guide
       - file: teacher-guide
+      - file: term-without-jupyterhub
+      - file: authors-guide
   - caption: Lessons
     numbered: false
     chapters:

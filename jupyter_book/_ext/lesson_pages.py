@@ -15,8 +15,8 @@ NotImplementedError, visible tests fail with CheckFailed), and writes the result
 Only an exercise cell may raise (NotImplementedError) and only a visible test cell may fail
 (CheckFailed). Any other error is a bug in the lesson: the build warns, so ``-W`` fails.
 
-Runs are cached in ``_build/.lesson-cache``, keyed by the lesson folder, ``helpers/`` and
-``requirements.txt``, so a rebuild after editing a page of prose takes seconds. A lesson page's
+Runs are cached in ``_build/.lesson-cache``, keyed by the lesson folder, ``helpers/``, ``judge/``
+(the checks' verdicts) and ``requirements.txt``, so a rebuild after editing a page of prose takes seconds. A lesson page's
 download button gives the student notebook as it is in ``notebooks/``.
 
 >>> collapse_carriage_returns("Training:  50%\\rTraining: 100%\\ndone\\n")
@@ -247,7 +247,7 @@ def _fingerprint(notebook: Path, repo: Path) -> str:
     """A hash of everything that changes what a lesson's run prints."""
     digest = hashlib.sha256()
     inputs = sorted(p for p in notebook.parent.rglob("*") if p.is_file() and ".ipynb_checkpoints" not in p.parts)
-    inputs += sorted((repo / "helpers").rglob("*.py"))
+    inputs += sorted(p for folder in ("helpers", "judge") for p in (repo / folder).rglob("*.py"))
     inputs += [repo / "requirements.txt"]
     for path in inputs:
         if path.is_file():
