@@ -1,9 +1,10 @@
 """Lesson 4's checks as the judge runs them: split, error, gradient step, choosing a degree, neuron.
 
-Each task calls the student's function on fixed cases (with their right answers worked out
-here) and on random cases made from ``seed``. When an answer is wrong, it works out what each
-usual mistake would have given on every case; a mistake that gives exactly the student's answers
-is named, otherwise the message shows the first case that went wrong and what it should give.
+Each task asks the student's function its fixed cases (with their right answers worked out here)
+and random cases made from ``seed``, declared as :class:`judge.cases.Case` s. When an answer is
+wrong, :class:`judge.cases.FunctionCases` works out what each usual mistake would have given on
+every case; a mistake that gives exactly the student's answers is named, otherwise the message
+shows the first case that went wrong and what it should give.
 """
 
 from __future__ import annotations
@@ -12,9 +13,9 @@ import math
 
 import numpy as np
 
+from helpers.checks.wire import NOT_PLAIN
+from judge.cases import Case, FunctionCases
 from judge.toolkit import Fail, Handle, Task, plain_number
-
-NOT_PLAIN = "__not_plain__"
 
 
 def _close(a, b) -> bool:
@@ -53,38 +54,40 @@ def _numbers(values) -> str:
     return _shown([float(v) for v in values])
 
 
-def _which_mistake(results, mistakes) -> str | None:
-    """The first mistake whose formula gives the student's answer in every case it applies to.
+def _same(got, want) -> bool:
+    return _all_close(got, _plain(want))
 
-    ``results`` are (case, answer) pairs; ``mistakes`` maps each message to a function of a case
-    (None where the mistake gives no answer, such as dividing by zero).
+
+def _asking(function: str, *arrays: int):
+    """Ask ``function`` with the case's arguments, those at the positions ``arrays`` as numpy arrays."""
+
+    def ask(student, case):
+        args = [np.array(arg) if place in arrays else arg for place, arg in enumerate(case.args)]
+        return student.call(function, *args, label=case.label)
+
+    return ask
+
+
+def _exact(function: str, arrays, read, mistakes, describe, exercise_hint: str) -> FunctionCases:
+    """An exercise with exact answers: every case is asked first, then the first wrong one is named.
+
+    The message names the usual mistake that gives all the student's answers, else shows the case in
+    full with ``exercise_hint``.
     """
-    for message, formula in mistakes.items():
-        matched = 0
-        for case, got in results:
-            value = _plain(formula(*case))
-            if value is None:
-                continue
-            if not _all_close(got, value):
-                break
-            matched += 1
-        else:
-            if matched:
-                return message
-    return None
+
+    def shown(got, case):
+        return f"{describe(*case.args)} it should give {_shown(case.expected)}, but yours gave {_shown(got)}."
+
+    def named(mistake, got, case):
+        words = shown(got, case)
+        return f"Your function {mistake}. For example, {words[0].lower()}{words[1:]}"
+
+    return FunctionCases(function, ask=_asking(function, *arrays), read=read, same=_same, ask_all_first=True,
+                         mistakes=mistakes, named=named, wrong=lambda got, case: f"{shown(got, case)} {exercise_hint}")
 
 
-def _fail_with(results, expected, mistakes, describe, exercise_hint: str):
-    """Raise the Fail for the first wrong result: a named mistake, else that case in full."""
-    wrong = [(case, got, want) for (case, got), want in zip(results, expected) if not _all_close(got, want)]
-    if not wrong:
-        return
-    mistake = _which_mistake(results, mistakes)
-    case, got, want = wrong[0]
-    shown = f"{describe(*case)} it should give {_shown(want)}, but yours gave {_shown(got)}."
-    if mistake:
-        raise Fail(f"Your function {mistake}. For example, {shown[0].lower()}{shown[1:]}")
-    raise Fail(f"{shown} {exercise_hint}")
+def _number(got, case):
+    return plain_number(got, case.label)
 
 
 # --------------------------------------------------------------------------------------------
@@ -118,22 +121,18 @@ class Split(Task):
     name = "mltheory.Split"
 
     def run(self, student):
-        cases = self.params.get("cases") or SPLIT_CASES
-        results, expected = [], []
-        for n, fraction in cases:
+        cases = []
+        for n, fraction in self.params.get("cases") or SPLIT_CASES:
             n, fraction = int(n), float(fraction)
             if n < 2 or not 0 < fraction < 1:
                 raise Fail(f"The case ({n}, {fraction}) cannot be split: give at least 2 items and a test_fraction "
                            "between 0 and 1. This is not a mistake in your answer: tell your teacher.")
             xs, ys = _split_items(n)
-            got = student.call("train_test_split", np.array(xs), np.array(ys), fraction,
-                               label=f"train_test_split(xs, ys, {fraction})")
-            results.append(((xs, ys, fraction), self._parts(got, n, fraction)))
-            expected.append(_split(xs, ys, round(n * fraction)))
-        for ((xs, ys, fraction), got), want in zip(results, expected):
-            if _all_close(got, want):
-                continue
-            raise Fail(self._diagnose(xs, ys, fraction, got, want))
+            cases.append(Case((xs, ys, fraction), _split(xs, ys, round(n * fraction)),
+                              label=f"train_test_split(xs, ys, {fraction})"))
+        FunctionCases("train_test_split", ask=_asking("train_test_split", 0, 1), same=_all_close, ask_all_first=True,
+                      read=lambda got, case: self._parts(got, len(case.args[0]), case.args[2]),
+                      wrong=lambda got, case: self._diagnose(*case.args, got, case.expected)).run(student, cases)
         return (f"Right for all {len(cases)} lists: the last test_fraction of the items (rounded to the nearest whole "
                 "number) are kept back for testing, each label with its input.")
 
@@ -177,7 +176,8 @@ class Split(Task):
             return (f"The inputs are split right, but the labels are not: each label must stay with its input, so cut "
                     f"ys at the same place as xs (the label of x = {xs[0]:g} is {labels[xs[0]]:g}). {should}")
         if sorted(train_xs + test_xs) == xs and set(test_xs) == set(want[2]):
-            return f"Your function has the right items, but in another order: keep them in the order they came. {should}"
+            return ("Your function has the right items, but in another order: keep them in the order they came. "
+                    f"{should}")
         if set(train_xs) & set(test_xs):
             both = sorted(set(train_xs) & set(test_xs))
             return (f"Some items are in both sets (x = {_numbers(both)}): a test item must never be used for "
@@ -193,8 +193,8 @@ class Split(Task):
 # --------------------------------------------------------------------------------------------
 
 def _mse_cases(seed: int, cases: int):
-    fixed = [([3.0, 5.0], [1.0, 2.0]), ([1.0, 2.0, 3.0], [1.0, 2.0, 3.0]), ([0.0, 0.0, 0.0, 0.0], [1.0, -1.0, 2.0, -2.0]),
-             ([1.0, 4.0, 2.0, 0.0, 3.0], [2.0, 1.0, 2.0, 1.0, 1.0]), ([2.5], [1.0])]
+    fixed = [([3.0, 5.0], [1.0, 2.0]), ([1.0, 2.0, 3.0], [1.0, 2.0, 3.0]),
+             ([0.0, 0.0, 0.0, 0.0], [1.0, -1.0, 2.0, -2.0]), ([1.0, 4.0, 2.0, 0.0, 3.0], [2.0, 1.0, 2.0, 1.0, 1.0]), ([2.5], [1.0])]
     rng = np.random.default_rng(seed)
     for _ in range(cases):
         n = int(rng.integers(2, 12))
@@ -235,6 +235,12 @@ MSE_MISTAKES = {
 }
 
 
+MEAN_SQUARED_ERROR = _exact(
+    "mean_squared_error", (0, 1), _number, MSE_MISTAKES,
+    lambda p, t: f"For predictions {_shown(p)} and targets {_shown(t)}",
+    "Subtract each target from its prediction, square each difference, then take the average.")
+
+
 class MeanSquaredError(Task):
     """Exercise 2: ``mean_squared_error(predictions, targets)``, the average of the squared differences.
 
@@ -244,15 +250,9 @@ class MeanSquaredError(Task):
     name = "mltheory.MeanSquaredError"
 
     def run(self, student):
-        cases = _mse_cases(int(self.params.get("seed", 0)), int(self.params.get("cases", 10)))
-        results = []
-        for p, t in cases:
-            label = f"mean_squared_error({_shown(p)}, {_shown(t)})"
-            got = student.call("mean_squared_error", np.array(p), np.array(t), label=label)
-            results.append(((p, t), plain_number(got, label)))
-        _fail_with(results, [_mse(p, t) for p, t in cases], MSE_MISTAKES,
-                   lambda p, t: f"For predictions {_shown(p)} and targets {_shown(t)}",
-                   "Subtract each target from its prediction, square each difference, then take the average.")
+        cases = [Case((p, t), _mse(p, t), label=f"mean_squared_error({_shown(p)}, {_shown(t)})")
+                 for p, t in _mse_cases(int(self.params.get("seed", 0)), int(self.params.get("cases", 10)))]
+        MEAN_SQUARED_ERROR.run(student, cases)
         return f"Right on all {len(cases)} cases: the average of the squared differences."
 
 
@@ -323,6 +323,23 @@ GRADIENT_MISTAKES = {
 }
 
 
+def _new_w_and_b(got, case):
+    label = case.label
+    if got is None:
+        raise Fail(f"{label} gave back None. Did you forget `return new_w, new_b`?")
+    if not isinstance(got, list) or len(got) != 2:
+        raise Fail(f"{label} should give back two numbers, the new w and the new b (return new_w, new_b), "
+                   f"but it gave {_shown(got)}.")
+    return [plain_number(v, f"Each number {label} gives back") for v in got]
+
+
+GRADIENT_STEP = _exact(
+    "gradient_step", (2, 3), _new_w_and_b, GRADIENT_MISTAKES,
+    lambda w, b, xs, ys, lr: f"For w={w}, b={b}, xs={_shown(xs)}, ys={_shown(ys)} and learning_rate={lr}",
+    "Work out the errors (prediction − target), the two slopes, then take w and b each one small "
+    "step down their slope.")
+
+
 class GradientStep(Task):
     """Exercise 3: ``gradient_step(w, b, xs, ys, learning_rate)`` gives the new (w, b) of one step downhill.
 
@@ -332,22 +349,9 @@ class GradientStep(Task):
     name = "mltheory.GradientStep"
 
     def run(self, student):
-        cases = _gradient_cases(int(self.params.get("seed", 0)), int(self.params.get("cases", 10)))
-        results = []
-        for w, b, xs, ys, lr in cases:
-            label = f"gradient_step({w}, {b}, xs, ys, {lr})"
-            got = student.call("gradient_step", w, b, np.array(xs), np.array(ys), lr, label=label)
-            if got is None:
-                raise Fail(f"{label} gave back None. Did you forget `return new_w, new_b`?")
-            if not isinstance(got, list) or len(got) != 2:
-                raise Fail(f"{label} should give back two numbers, the new w and the new b (return new_w, new_b), "
-                           f"but it gave {_shown(got)}.")
-            results.append(((w, b, xs, ys, lr), [plain_number(v, f"Each number {label} gives back") for v in got]))
-        _fail_with(results, [_step(*case) for case in cases], GRADIENT_MISTAKES,
-                   lambda w, b, xs, ys, lr: (f"For w={w}, b={b}, xs={_shown(xs)}, ys={_shown(ys)} and "
-                                             f"learning_rate={lr}"),
-                   "Work out the errors (prediction − target), the two slopes, then take w and b each one small "
-                   "step down their slope.")
+        cases = [Case(case, _step(*case), label=f"gradient_step({case[0]}, {case[1]}, xs, ys, {case[4]})")
+                 for case in _gradient_cases(int(self.params.get("seed", 0)), int(self.params.get("cases", 10)))]
+        GRADIENT_STEP.run(student, cases)
         return f"Right on all {len(cases)} cases: w and b each take one small step downhill."
 
 
@@ -397,6 +401,21 @@ DEGREE_MISTAKES = {
 }
 
 
+def _degree(got, case):
+    if got is None:
+        raise Fail(f"{case.label} gave back None. Did you forget `return`?")
+    return plain_number(got, case.label)
+
+
+def _errors_shown(train, test) -> str:
+    return (f"For train_errors {{{', '.join(f'{d}: {e:g}' for d, e in train)}}} and test_errors "
+            f"{{{', '.join(f'{d}: {e:g}' for d, e in test)}}}")
+
+
+CHOOSE_DEGREE = _exact("choose", (), _degree, DEGREE_MISTAKES, _errors_shown,
+                       "Give back the degree (a key of test_errors) whose test error is the smallest.")
+
+
 class ChooseDegree(Task):
     """Exercise 4: ``choose_degree(train_errors, test_errors)`` gives the degree with the smallest test error.
 
@@ -406,20 +425,9 @@ class ChooseDegree(Task):
     name = "mltheory.ChooseDegree"
 
     def run(self, student):
-        cases = _degree_cases(int(self.params.get("seed", 0)), int(self.params.get("cases", 10)))
-        results = []
-        for train, test in cases:
-            got = student.call("choose", train, test, label="choose_degree(train_errors, test_errors)")
-            if got is None:
-                raise Fail("choose_degree(train_errors, test_errors) gave back None. Did you forget `return`?")
-            results.append(((train, test), plain_number(got, "choose_degree(train_errors, test_errors)")))
-
-        def describe(train, test):
-            return (f"For train_errors {{{', '.join(f'{d}: {e:g}' for d, e in train)}}} and test_errors "
-                    f"{{{', '.join(f'{d}: {e:g}' for d, e in test)}}}")
-
-        _fail_with(results, [_smallest(test) for _, test in cases], DEGREE_MISTAKES, describe,
-                   "Give back the degree (a key of test_errors) whose test error is the smallest.")
+        cases = [Case((train, test), _smallest(test), label="choose_degree(train_errors, test_errors)")
+                 for train, test in _degree_cases(int(self.params.get("seed", 0)), int(self.params.get("cases", 10)))]
+        CHOOSE_DEGREE.run(student, cases)
         return f"Right on all {len(cases)} cases: the degree with the smallest test error, the smaller one on a tie."
 
 
@@ -467,6 +475,12 @@ NEURON_MISTAKES = {
 }
 
 
+NEURON = _exact(
+    "neuron", (0, 1), _number, NEURON_MISTAKES,
+    lambda x, w, b: f"For inputs {_shown(x)}, weights {_shown(w)} and bias {b}",
+    "Multiply each input by its weight, add them up, add the bias, then take the sigmoid of the total.")
+
+
 class Neuron(Task):
     """Exercise 5: ``neuron(inputs, weights, bias)`` is the sigmoid of the weighted sum plus the bias.
 
@@ -476,13 +490,7 @@ class Neuron(Task):
     name = "mltheory.Neuron"
 
     def run(self, student):
-        cases = _neuron_cases(int(self.params.get("seed", 0)), int(self.params.get("cases", 10)))
-        results = []
-        for x, w, b in cases:
-            label = f"neuron({_shown(x)}, {_shown(w)}, {b})"
-            got = student.call("neuron", np.array(x), np.array(w), b, label=label)
-            results.append(((x, w, b), plain_number(got, label)))
-        _fail_with(results, [_output(*case) for case in cases], NEURON_MISTAKES,
-                   lambda x, w, b: f"For inputs {_shown(x)}, weights {_shown(w)} and bias {b}",
-                   "Multiply each input by its weight, add them up, add the bias, then take the sigmoid of the total.")
+        cases = [Case((x, w, b), _output(x, w, b), label=f"neuron({_shown(x)}, {_shown(w)}, {b})")
+                 for x, w, b in _neuron_cases(int(self.params.get("seed", 0)), int(self.params.get("cases", 10)))]
+        NEURON.run(student, cases)
         return f"Right on all {len(cases)} cases: the sigmoid of (inputs × weights, added up, + bias)."

@@ -9,6 +9,7 @@ from __future__ import annotations
 
 import math
 
+from judge.cases import Case, FunctionCases
 from judge.toolkit import Fail, StudentError, Task, plain_number
 
 
@@ -42,6 +43,35 @@ def _shown(scores: list) -> str:
     return text if len(text) <= 60 else text[:40] + ", ...]"
 
 
+def _ask(student, case: Case):
+    """``average_score`` on the list of one case, handed over as a real list that must not change."""
+    scores = case.args[0]
+    given = student.keep(list(scores))
+    try:
+        result = student.call("average_score", given, label=case.label)
+    except StudentError as error:
+        if not scores:  # ZeroDivisionError, or StatisticsError from statistics.mean
+            raise Fail(
+                f"{case.label} crashed with {error.kind}: an empty list has no scores to divide by. "
+                "The task says to return 0 for an empty list, so check for that first, "
+                "for example with `if len(scores) == 0:`.") from None
+        raise
+    after = student.value(given)
+    if after != scores:
+        emptied = "emptied" if after == [] else f"changed (it became {_shown(after)})"
+        raise Fail(f"{case.label} {emptied} the list it was given. A function that works out an answer "
+                   "should leave its input as it was: the code that called it still needs the scores. "
+                   "Work on a copy (list(scores)) or just read the list without changing it.")
+    return result
+
+
+AVERAGE_SCORE = FunctionCases(
+    "average_score", ask=_ask,
+    read=lambda result, case: plain_number(result, case.label),
+    same=lambda result, right: math.isclose(result, right, rel_tol=1e-9, abs_tol=1e-9),
+    wrong=lambda result, case: _diagnose(case.label, result, case.args[0]))
+
+
 class AverageScore(Task):
     """``average_score(scores)`` on every list in ``cases``; the first mistake is named."""
 
@@ -51,25 +81,6 @@ class AverageScore(Task):
         cases = [list(case) for case in self.params.get("cases", [])]
         if not cases:
             raise Fail("This check needs at least one list of scores.")
-        for scores in cases:
-            call = f"average_score({_shown(scores)})"
-            given = student.keep(list(scores))
-            try:
-                result = student.call("average_score", given, label=call)
-            except StudentError as error:
-                if not scores:  # ZeroDivisionError, or StatisticsError from statistics.mean
-                    raise Fail(
-                        f"{call} crashed with {error.kind}: an empty list has no scores to divide by. "
-                        "The task says to return 0 for an empty list, so check for that first, "
-                        "for example with `if len(scores) == 0:`.") from None
-                raise
-            after = student.value(given)
-            if after != scores:
-                emptied = "emptied" if after == [] else f"changed (it became {_shown(after)})"
-                raise Fail(f"{call} {emptied} the list it was given. A function that works out an answer "
-                           "should leave its input as it was: the code that called it still needs the scores. "
-                           "Work on a copy (list(scores)) or just read the list without changing it.")
-            result = plain_number(result, call)
-            if not math.isclose(result, _mean(scores), rel_tol=1e-9, abs_tol=1e-9):
-                raise Fail(_diagnose(call, result, scores))
+        AVERAGE_SCORE.run(student, [Case((scores,), _mean(scores), label=f"average_score({_shown(scores)})")
+                                    for scores in cases])
         return f"average_score gave the right answer for all {len(cases)} lists of scores."
