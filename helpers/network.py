@@ -27,6 +27,7 @@ import numpy as np
 from tqdm import tqdm
 
 from helpers.episodes import run_episode
+from helpers.panel import train_controls
 from helpers.plots import Figure, moving_average
 
 CARTPOLE_INPUTS = ("cart position", "cart velocity", "pole angle", "angular velocity")
@@ -245,12 +246,8 @@ class Trainer:
                           style={"description_width": "120px"}, layout=widgets.Layout(width="420px"), **options)
             self.sliders[name] = slider
             rows.append(widgets.HBox([slider, widgets.HTML(f"<i>{html.escape(help_text)}</i>")]))
-        self.button = widgets.Button(description="Train", button_style="success", icon="play",
-                                     tooltip="Train a new network with these settings")
-        self.button.on_click(lambda _button: self.train())
-        self.image = widgets.Image(format="png", layout=widgets.Layout(width="520px"))
-        self.weights_image = widgets.Image(format="png", layout=widgets.Layout(width="380px"))
-        self.status = widgets.HTML("Choose settings, then press <b>Train</b>.")
+        self.button, self.status, (self.image, self.weights_image) = train_controls(
+            self.train, "Train a new network with these settings", ("520px", "380px"))
         self.widget = widgets.VBox([*rows, self.button, self.status, widgets.HBox([self.image, self.weights_image])])
         self._draw("The learning curve appears here when you press Train")  # never an empty (broken) picture
         self.weights_image.value = _png(plot_weights({"hidden": np.zeros((8, 4)), "output": np.zeros(8)},

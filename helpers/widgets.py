@@ -42,6 +42,7 @@ import ipywidgets as widgets
 import numpy as np
 
 from helpers.episodes import greedy, run_episode, train
+from helpers.panel import train_controls
 from helpers.plots import plot_learning_curve, plot_q_table
 
 # name: (what the slider says, min, max, step, value when the agent class has no default, help)
@@ -178,12 +179,8 @@ class Explorer:
                                       style={"description_width": "110px"}, layout=widgets.Layout(width="420px"))
             rows.append(widgets.HBox([self.sliders[name], widgets.HTML(f"<i>{help_text}</i>")]))
 
-        self.button = widgets.Button(description="Train", button_style="success", icon="play",
-                                     tooltip="Make a new agent with these settings and train it")
-        self.button.on_click(lambda _button: self.train())
-        self.image = widgets.Image(format="png", layout=widgets.Layout(width="560px"))
-        self.table_image = widgets.Image(format="png", layout=widgets.Layout(width="330px"))
-        self.status = widgets.HTML("Choose settings, then press <b>Train</b>.")
+        self.button, self.status, (self.image, self.table_image) = train_controls(
+            self.train, "Make a new agent with these settings and train it", ("560px", "330px"))
         self.grid = _grid_squares(make_env)  # squares of a grid world (FrozenLake), else None
         pictures = [self.image, self.table_image] if self.grid or picture else [self.image]
         if picture and not self.grid:  # nothing to show before the first run
