@@ -4,7 +4,8 @@ In the style of Kaggle learntools' ``FunctionProblem`` (``_test_cases = [(args, 
 a lesson lists its :class:`Case` s, and one :class:`FunctionCases` asks the student's function for
 each, reads the answer, compares it with the right one and fails with the lesson's words for the
 first that is wrong (or, with ``report``, lists every wrong one). A stub and a crash are not caught
-here: the judge session turns them into its one "not done" or "crashed" sentence.
+here: the judge session turns them into its one "not done" or "crashed" sentence, to which a
+case's ``hint`` (or the exercise's) is added (:mod:`judge.verdicts`).
 
 >>> from judge.session import LocalStudent
 >>> double = FunctionCases("double", wrong=lambda got, case: f"{case.label} gave {got}, not {case.expected}.")
@@ -35,13 +36,15 @@ class Case:
     """One question: the student's function called with ``args``.
 
     ``expected`` is the right answer, or a function of the answer that says whether it is right.
-    ``label`` names the call in messages (``"average_score([1, 2])"``); ``about`` holds anything
-    else the lesson's words need (how a position came about, say).
+    ``label`` names the call in messages (``"average_score([1, 2])"``); ``hint`` is added to the
+    crash sentence if the call crashes (see :func:`judge.verdicts.hint_for`); ``about`` holds
+    anything else the lesson's words need (how a position came about, say).
     """
 
     args: tuple
     expected: Any = None
     label: str | None = None
+    hint: Any = None
     about: Any = None
 
 
@@ -62,6 +65,7 @@ class FunctionCases:
     * ``same(answer, expected)``: when an answer is right (``==`` unless given).
     * ``read(answer, case)``: the answer as ``same`` compares it; raises :class:`Fail` for an answer
       of the wrong kind (None, a word where a number belongs...). Read as soon as it is given.
+    * ``hint``: added to the crash sentence of a case that has no ``hint`` of its own.
     * ``ask(student, case)``: how to ask, when a plain call is not enough (to hand over a list
       and look at it afterwards, say).
     * ``ask_all_first``: ask every case before judging any, so ``mistakes`` can be named from all.
@@ -75,6 +79,7 @@ class FunctionCases:
     wrong: Callable[[Any, Case], str]
     same: Callable[[Any, Any], bool] = _equal
     read: Callable[[Any, Case], Any] = _as_given
+    hint: Any = None
     ask: Callable[[Student, Case], Any] | None = None
     ask_all_first: bool = False
     mistakes: dict[str, Callable] = field(default_factory=dict)
@@ -86,8 +91,11 @@ class FunctionCases:
         if self.ask is not None:
             given = self.ask(student, case)
         else:
-            given = student.call(self.function, *case.args, label=case.label)
+            given = student.call(self.function, *case.args, label=case.label, hint=self.hint_of(case))
         return self.read(given, case)
+
+    def hint_of(self, case: Case):
+        return self.hint if case.hint is None else case.hint
 
     def right(self, answer, case: Case) -> bool:
         expected = case.expected

@@ -173,8 +173,9 @@ def test_returns_text():
 
 def test_empty_list_crash_is_explained():
     message = failure(lambda scores: sum(scores) / len(scores))
-    assert "average_score([]) crashed with ZeroDivisionError: an empty list has no scores" in message
-    assert "return 0 for an empty list" in message
+    assert "average_score([]) crashed with ZeroDivisionError: division by zero (line" in message
+    assert "An empty list has no scores to divide by" in message and "return 0 for an empty list" in message
+    assert message.endswith("Fix that error, run your cell again, then run this test again.")
 
 
 def test_empty_list_wrong_value():

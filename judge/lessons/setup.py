@@ -10,7 +10,7 @@ from __future__ import annotations
 import math
 
 from judge.cases import Case, FunctionCases
-from judge.toolkit import Fail, StudentError, Task, plain_number
+from judge.toolkit import Fail, Task, plain_number
 
 
 def _mean(scores: list) -> float:
@@ -43,19 +43,16 @@ def _shown(scores: list) -> str:
     return text if len(text) <= 60 else text[:40] + ", ...]"
 
 
+# A crash on the empty list is nearly always a division by its length (or statistics.mean).
+EMPTY_LIST_HINT = ("An empty list has no scores to divide by: the task says to return 0 for an empty list, "
+                   "so check for that first, for example with `if len(scores) == 0:`.")
+
+
 def _ask(student, case: Case):
     """``average_score`` on the list of one case, handed over as a real list that must not change."""
     scores = case.args[0]
     given = student.keep(list(scores))
-    try:
-        result = student.call("average_score", given, label=case.label)
-    except StudentError as error:
-        if not scores:  # ZeroDivisionError, or StatisticsError from statistics.mean
-            raise Fail(
-                f"{case.label} crashed with {error.kind}: an empty list has no scores to divide by. "
-                "The task says to return 0 for an empty list, so check for that first, "
-                "for example with `if len(scores) == 0:`.") from None
-        raise
+    result = student.call("average_score", given, label=case.label, hint=case.hint)
     after = student.value(given)
     if after != scores:
         emptied = "emptied" if after == [] else f"changed (it became {_shown(after)})"
@@ -81,6 +78,6 @@ class AverageScore(Task):
         cases = [list(case) for case in self.params.get("cases", [])]
         if not cases:
             raise Fail("This check needs at least one list of scores.")
-        AVERAGE_SCORE.run(student, [Case((scores,), _mean(scores), label=f"average_score({_shown(scores)})")
-                                    for scores in cases])
+        AVERAGE_SCORE.run(student, [Case((scores,), _mean(scores), label=f"average_score({_shown(scores)})",
+                                         hint=None if scores else EMPTY_LIST_HINT) for scores in cases])
         return f"average_score gave the right answer for all {len(cases)} lists of scores."
