@@ -13,16 +13,9 @@ helpers.checks.CheckFailed: Exercise 3 isn't done yet: workflow is an empty list
 
 from __future__ import annotations
 
+from helpers.checks import check
 from helpers.checks.client import judged, run_check
-
-NOT_PLAIN = "__not_plain__"
-
-
-def _plain_value(value):
-    """A word, number or None as it is; anything else (a str subclass, say) by its type name only."""
-    if value is None or type(value) in (str, int, float, bool):
-        return value
-    return {NOT_PLAIN: type(value).__name__}
+from helpers.checks.wire import plain_or_named
 
 
 def as_plain(answer) -> dict:
@@ -34,10 +27,10 @@ def as_plain(answer) -> dict:
     ({'kind': 'list', 'items': ['x', 'y']}, {'kind': 'NoneType', 'items': None})
     """
     if isinstance(answer, dict):
-        items = [[_plain_value(k), _plain_value(v)] for k, v in dict.items(answer)]
+        items = [[plain_or_named(k), plain_or_named(v)] for k, v in dict.items(answer)]
         return {"kind": "dict", "items": items}
     if isinstance(answer, (list, tuple)):
-        return {"kind": "list", "items": [_plain_value(v) for v in list(answer)]}
+        return {"kind": "list", "items": [plain_or_named(v) for v in list(answer)]}
     return {"kind": type(answer).__name__, "items": None}
 
 
@@ -75,5 +68,7 @@ def check_diagnose_fit(diagnose_fit, cases, *, exercise: str = "Exercise 5") -> 
     ``cases`` are ``(train_score, test_score)`` pairs (or, in hidden tests, ``(train, test, answer)``).
     """
     __tracebackhide__ = True
+    check(callable(diagnose_fit),
+          f"diagnose_fit should be a function (made with def), but it is {type(diagnose_fit).__name__}.")
     plain_cases = [[float(v) if type(v) is not int else v for v in case[:2]] + list(case[2:]) for case in cases]
     run_check("quiz.DiagnoseFit", {"cases": plain_cases}, {"diagnose_fit": diagnose_fit}, exercise)

@@ -15,10 +15,12 @@ from __future__ import annotations
 
 import difflib
 import re
+from dataclasses import dataclass
+from typing import Callable
 
-from judge.toolkit import Fail, Handle, NotDone, Student, StudentError, Task
-
-NOT_PLAIN = "__not_plain__"  # how the kernel marks a value that is not plain data (a str subclass, say)
+from helpers.checks.wire import NOT_PLAIN
+from judge.cases import Case, FunctionCases
+from judge.toolkit import Fail, Handle, NotDone, Student, Task
 
 # ---------------------------------------------------------------------------------------------
 # Answers as words
@@ -87,11 +89,7 @@ def _word(answer, allowed, what: str, aliases: dict[str, str], where: str) -> st
 
 def _answer(student: Student, exercise: str):
     """The answer the kernel describes: ("dict", pairs), ("list", items) or (type name, None)."""
-    try:
-        given = student.call("answer")
-    except NotDone:
-        raise Fail(f"{exercise} isn't done yet: its cell still says `raise NotImplementedError()`. "
-                   "Replace that line with your answer, run the cell, then run this test again.") from None
+    given = student.call("answer")
     if not isinstance(given, dict) or "kind" not in given:
         raise Fail(f"The answer to {exercise} could not be read. Run its cell again, then this test.")
     return given["kind"], given.get("items")
@@ -121,7 +119,7 @@ def _as_dict(student, name: str, keys, allowed, exercise: str) -> dict:
                    f"Use only these names: {', '.join(map(repr, keys))}.")
     unanswered = [k for k in keys if answers[k] is None]
     if len(unanswered) == len(keys):
-        raise Fail(f"{exercise} isn't done yet: every answer in {name} is still None. "
+        raise NotDone(f"{exercise} isn't done yet: every answer in {name} is still None. "
                    f"Replace each None with one of: {', '.join(allowed)}.")
     if unanswered:
         raise Fail(f"Still None in {name}: {', '.join(map(repr, unanswered))}. "
@@ -134,6 +132,38 @@ def _report(mistakes: list[str], total: int, noun: str) -> None:
         verb = "needs" if len(mistakes) == 1 else "need"
         raise Fail(f"{len(mistakes)} of the {total} {noun} {verb} another look:\n"
                    + "\n".join(f"• {m}" for m in mistakes))
+
+
+@dataclass
+class Labels:
+    """An exercise that gives a word to each question of ``table`` (question -> (right word, clue)).
+
+    ``why_not`` says why a wrong word does not fit; ``odd(question, answer, clue)`` may name an
+    answer that is none of the words before it is read.
+    """
+
+    name: str  # the dictionary's name in the exercise cell
+    table: dict
+    allowed: tuple
+    what: str
+    aliases: dict[str, str]
+    why_not: dict[str, str]
+    question: Callable[[object], str]  # how a message names a question
+    noun: str
+    odd: Callable[[object, object, str], str | None] = lambda question, answer, clue: None
+
+    def judge(self, student: Student, exercise: str) -> None:
+        answers = _as_dict(student, self.name, list(self.table), self.allowed, exercise)
+        mistakes = []
+        for question, (right, clue) in self.table.items():
+            odd = self.odd(question, answers[question], clue)
+            if odd:
+                mistakes.append(odd)
+                continue
+            given = _word(answers[question], self.allowed, self.what, self.aliases, f"{self.name}[{question!r}]")
+            if given != right:
+                mistakes.append(f"{self.question(question)}: you wrote {given!r}, but {clue} {self.why_not[given]}")
+        _report(mistakes, len(self.table), self.noun)
 
 
 # ---------------------------------------------------------------------------------------------
@@ -172,25 +202,24 @@ _WHY_NOT = {
 }
 
 
+def _deep_learning(name, answer, why) -> str | None:
+    if type(answer) is str and _squash(answer) in ("deep", "deeplearning"):
+        return (f"{name!r}: deep learning is a way of building a model (many layers), not one of "
+                f"the three answers here. Ask what the network learns from: {why}")
+    return None
+
+
+LEARNING_KINDS = Labels("learning_kinds", _SCENARIOS, KINDS, "the kind of learning", KIND_ALIASES, _WHY_NOT, repr,
+                        "answers", odd=_deep_learning)
+
+
 class LearningKinds(Task):
     """Exercise 1: the kind of learning of every scenario; each wrong one is explained."""
 
     name = "quiz.LearningKinds"
 
     def run(self, student):
-        exercise = self.exercise
-        answers = _as_dict(student, "learning_kinds", list(_SCENARIOS), KINDS, exercise)
-        mistakes = []
-        for name, (right, why) in _SCENARIOS.items():
-            answer = answers[name]
-            if type(answer) is str and _squash(answer) in ("deep", "deeplearning"):
-                mistakes.append(f"{name!r}: deep learning is a way of building a model (many layers), not one of "
-                                f"the three answers here. Ask what the network learns from: {why}")
-                continue
-            given = _word(answer, KINDS, "the kind of learning", KIND_ALIASES, f"learning_kinds[{name!r}]")
-            if given != right:
-                mistakes.append(f"{name!r}: you wrote {given!r}, but {why} {_WHY_NOT[given]}")
-        _report(mistakes, len(_SCENARIOS), "answers")
+        LEARNING_KINDS.judge(student, self.exercise)
         return f"All {len(_SCENARIOS)} scenarios are matched to the right kind of learning."
 
 
@@ -235,7 +264,7 @@ class Workflow(Task):
         if kind != "list":
             raise Fail(f"workflow should be a list like ['get data', ...], but it is a {kind}.")
         if not items:
-            raise Fail(f"{exercise} isn't done yet: workflow is an empty list. Put the five steps in it, "
+            raise NotDone(f"{exercise} isn't done yet: workflow is an empty list. Put the five steps in it, "
                        "first to last.")
         steps = [_word(step, STEPS, "a step", STEP_ALIASES, f"Step {i} of workflow")
                  for i, step in enumerate(items, start=1)]
@@ -285,20 +314,17 @@ _FIT_NEEDS = {
 }
 
 
+FIT_LABELS = Labels("fit_labels", _CURVES, FITS, "the fit", FIT_ALIASES, _FIT_NEEDS, lambda degree: f"degree {degree}",
+                    "labels")
+
+
 class FitLabels(Task):
     """Exercise 4: the label of each curve in the demo; each wrong one is explained."""
 
     name = "quiz.FitLabels"
 
     def run(self, student):
-        exercise = self.exercise
-        answers = _as_dict(student, "fit_labels", list(_CURVES), FITS, exercise)
-        mistakes = []
-        for degree, (right, why) in _CURVES.items():
-            given = _word(answers[degree], FITS, "the fit", FIT_ALIASES, f"fit_labels[{degree}]")
-            if given != right:
-                mistakes.append(f"degree {degree}: you wrote {given!r}, but {why} {_FIT_NEEDS[given]}")
-        _report(mistakes, len(_CURVES), "labels")
+        FIT_LABELS.judge(student, self.exercise)
         return "All three curves are labelled correctly."
 
 
@@ -339,6 +365,26 @@ def _why(train: float, test: float, right: str, given: str) -> str:
             f"points lower (not more than {OVERFIT_GAP}), so this is a good fit.")
 
 
+def _diagnosis(result, case: Case) -> str:
+    """The diagnosis ``result`` means, or a Fail for an answer that is not one."""
+    call = case.label
+    if result is None:
+        raise Fail(f"{call} gave back None. Did you forget `return`? Return one of: {', '.join(FITS)}.")
+    if type(result) in (int, float, bool):
+        raise Fail(f"{call} returned the number {result!r}, but it should return a word in quotes: "
+                   f"{', '.join(FITS)}.")
+    try:
+        return normalize_answer(result, FITS, "a diagnosis", FIT_ALIASES)
+    except Fail as problem:
+        shown = repr(result) if type(result) is str else f"a {type_name(result)}"
+        raise Fail(f"{call} returned {shown}. {problem}") from None
+
+
+def _wrong_diagnosis(given: str, case: Case) -> str:
+    return (f"{case.label} returned {given!r}, but the answer is {case.expected!r}: "
+            f"{_why(*case.args, case.expected, given)}")
+
+
 class DiagnoseFit(Task):
     """Exercise 5: ``diagnose_fit(train_score, test_score)`` on each case; every wrong diagnosis explained.
 
@@ -348,41 +394,13 @@ class DiagnoseFit(Task):
     name = "quiz.DiagnoseFit"
 
     def run(self, student):
-        exercise = self.exercise
         cases = []
         for case in self.params["cases"]:
             train, test, *right = case
             right = right[0] if right else _DIAGNOSES.get((train, test))
             if right not in FITS:
                 raise ValueError(f"the case {case!r} has no right answer: give it as (train, test, answer)")
-            cases.append((train, test, right))
-        mistakes = []
-        for train, test, right in cases:
-            call = f"diagnose_fit({train:g}, {test:g})"
-            try:
-                result = student.call("diagnose_fit", train, test)
-            except NotDone:
-                raise Fail(f"{exercise} isn't done yet: its cell still says `raise NotImplementedError()`. "
-                           "Replace that line with your code, run the cell, then run this test again.") from None
-            except StudentError as error:
-                if error.kind == "TypeError" and "not callable" in error.message:
-                    raise Fail(f"diagnose_fit should be a function (made with def), but it is "
-                               f"{error.message.split(chr(39))[1] if chr(39) in error.message else 'not one'}.") from None
-                raise Fail(f"{call} crashed with {error.kind}: {error.message}") from None
-            if result is None:
-                raise Fail(f"{call} gave back None. Did you forget `return`? Return one of: {', '.join(FITS)}.")
-            if type(result) in (int, float, bool):
-                raise Fail(f"{call} returned the number {result!r}, but it should return a word in quotes: "
-                           f"{', '.join(FITS)}.")
-            try:
-                given = normalize_answer(result, FITS, "a diagnosis", FIT_ALIASES)
-            except Fail as problem:
-                shown = repr(result) if type(result) is str else f"a {type_name(result)}"
-                raise Fail(f"{call} returned {shown}. {problem}") from None
-            if given != right:
-                mistakes.append(f"{call} returned {given!r}, but the answer is {right!r}: "
-                                f"{_why(train, test, right, given)}")
-        _report(mistakes, len(cases), "cases")
+            cases.append(Case((train, test), right, label=f"diagnose_fit({train:g}, {test:g})"))
+        FunctionCases("diagnose_fit", read=_diagnosis, wrong=_wrong_diagnosis,
+                      report=lambda mistakes: _report(mistakes, len(cases), "cases")).run(student, cases)
         return f"diagnose_fit gave the right diagnosis in all {len(cases)} cases."
-
-
