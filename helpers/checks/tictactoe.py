@@ -24,6 +24,7 @@ from __future__ import annotations
 import numpy as np
 
 from helpers.checks.client import judged, run_check
+from helpers.checks.wire import plain_or_named
 
 # The rule player must win at least WIN_RATE and lose at most LOSS_RATE of its games against the
 # random player, one game per seed, who starts decided by the seed. Measured with
@@ -39,19 +40,6 @@ from helpers.checks.client import judged, run_check
 WIN_RATE = 0.80
 LOSS_RATE = 0.04
 
-NOT_PLAIN = "__not_plain__"
-
-
-def _plain(value):
-    """A number or True/False (numpy's too) as a Python value, None as None, else its type's name."""
-    if value is None or type(value) in (bool, int, float):
-        return value
-    if isinstance(value, np.ndarray) and value.shape == () and value.dtype.kind in "biuf":
-        value = value[()]
-    if isinstance(value, (np.bool_, np.integer, np.floating)) and type(value).__module__ == "numpy":
-        return value.item()
-    return {NOT_PLAIN: type(value).__name__}
-
 
 def _asker(function):
     """``function(board)`` on a fresh numpy board; what it returned, and which squares it changed."""
@@ -63,7 +51,7 @@ def _asker(function):
             changed = [i for i in range(9) if int(board.reshape(-1)[i]) != cells[i]]
         except Exception:  # reshaped or emptied: every square counts as changed
             changed = list(range(9))
-        return {"answer": _plain(answer), "changed": changed}
+        return {"answer": plain_or_named(answer), "changed": changed}
 
     return ask
 

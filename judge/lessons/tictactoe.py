@@ -10,9 +10,11 @@ from __future__ import annotations
 
 import numpy as np
 
-from judge.toolkit import Fail, NotDone, StudentError, Task
-from helpers.checks.tictactoe import LOSS_RATE, NOT_PLAIN, WIN_RATE
+from helpers.checks.tictactoe import LOSS_RATE, WIN_RATE
+from helpers.checks.wire import NOT_PLAIN
 from helpers.envs.tictactoe import LINES, TicTacToeEnv
+from judge.cases import Case, FunctionCases
+from judge.toolkit import Fail, Task
 
 CENTRE, CORNERS, SIDES = 4, (0, 2, 6, 8), (1, 3, 5, 7)
 _LINE_NAMES = ["the top row", "the middle row", "the bottom row", "the left column", "the middle column",
@@ -63,25 +65,11 @@ def _random_positions(rng, count: int, finished: bool):
     return out
 
 
-def _not_done(exercise: str) -> Fail:
-    return Fail(f"{exercise} isn't done yet: its cell still says `raise NotImplementedError()`. "
-                "Replace that line with your code, run the cell, then run this test again.")
-
-
-def _ask(student, exercise, name, *args, what: str):
-    """The adapter's reply ``{"answer": ..., "changed": [...]}``, with stubs and crashes as messages."""
-    try:
-        reply = student.call(name, *args)
-    except NotDone:
-        raise _not_done(exercise) from None
-    except StudentError as error:
-        raise Fail(f"{what} crashed with {error.kind}: {error.message}") from None
-    return reply
-
-
 def _shown(value) -> str:
     if isinstance(value, dict) and NOT_PLAIN in value:
         return f"a {value[NOT_PLAIN]}"
+    if type(value) is str:
+        return "a str"
     return repr(value)
 
 
@@ -112,34 +100,41 @@ def _fixed_line_cases():
     return cases
 
 
+def _where(case: Case) -> str:
+    cells, mark = case.args
+    return f"For this board and mark={mark}:\n{_picture(cells)}\n"
+
+
+def _line_answer(reply, case: Case) -> bool:
+    """True or False from the adapter's reply ``{"answer": ..., "changed": [...]}``, else a Fail."""
+    answer = reply["answer"]
+    if reply["changed"]:
+        raise Fail(f"{_where(case)}three_in_a_row changed the board it was given (square {reply['changed'][0]}). "
+                   "It should only look at the squares, never write into them.")
+    if type(answer) is not bool:
+        hint = " Did you forget `return`?" if answer is None else ""
+        raise Fail(f"{_where(case)}three_in_a_row returned {_shown(answer)}; it should return True or False.{hint}")
+    return answer
+
+
 class ThreeInARow(Task):
     """Exercise 1: ``three_in_a_row(board, mark)`` is True when ``mark`` fills a row, column or diagonal.
 
-    Params: ``seed`` and ``cases`` (random positions after the fixed cases), ``exercise``.
+    Params: ``seed`` and ``cases`` (random positions after the fixed cases).
     """
 
     name = "tictactoe.ThreeInARow"
 
     def run(self, student):
-        exercise = self.exercise
         rng = np.random.default_rng(int(self.params.get("seed", 0)))
         cases = _fixed_line_cases()
         for cells in _random_positions(rng, int(self.params.get("cases", 30)), finished=True):
             for mark in (1, 2):
                 cases.append((cells, mark, bool(_lines_of(cells, mark))))
-        for cells, mark, expected in cases:
-            reply = _ask(student, exercise, "three_in_a_row", cells, mark, what=f"three_in_a_row(board, {mark})")
-            answer = reply["answer"]
-            where = f"For this board and mark={mark}:\n{_picture(cells)}\n"
-            if reply["changed"]:
-                raise Fail(f"{where}three_in_a_row changed the board it was given (square {reply['changed'][0]}). "
-                           "It should only look at the squares, never write into them.")
-            if type(answer) is not bool:
-                hint = " Did you forget `return`?" if answer is None else ""
-                raise Fail(f"{where}three_in_a_row returned {_shown(answer)}; it should return True or False.{hint}")
-            if answer == expected:
-                continue
-            raise Fail(where + self._diagnose(student, cells, mark, expected))
+        FunctionCases("three_in_a_row", read=_line_answer,
+                      wrong=lambda answer, case: _where(case) + self._diagnose(student, *case.args, case.expected)
+                      ).run(student, [Case((cells, mark), expected, label=f"three_in_a_row(board, {mark})")
+                                      for cells, mark, expected in cases])
         return f"three_in_a_row is right on all {len(cases)} boards: every row, column and diagonal, for both marks."
 
     def _diagnose(self, student, cells, mark, expected) -> str:
@@ -153,8 +148,7 @@ class ThreeInARow(Task):
         other = 3 - mark
 
         def says_true(board) -> bool:
-            return _ask(student, self.exercise, "three_in_a_row", board, mark,
-                        what=f"three_in_a_row(board, {mark})")["answer"] is True
+            return student.call("three_in_a_row", board, mark, label=f"three_in_a_row(board, {mark})")["answer"] is True
 
         if says_true([other, other, other, mark, 0, 0, 0, 0, mark]):  # only the other mark has a line
             return (f"Your function said True, but no line is filled with {mark}: it counts a line of the other "
@@ -185,21 +179,31 @@ def _rule_for(cells):
     return "side", [c for c in SIDES if cells[c] == 0]
 
 
-# The exact cases, in the order they are asked; each is checked against _rule_for by the tests.
-MOVE_CASES = [
-    ("an empty board (you move first)", [0, 0, 0, 0, 0, 0, 0, 0, 0]),
-    ("the opponent took a corner first", [2, 0, 0, 0, 0, 0, 0, 0, 0]),
-    ("the opponent took the centre first", [0, 0, 0, 0, 2, 0, 0, 0, 0]),
-    ("you can win on the diagonal", [1, 2, 0, 0, 1, 2, 0, 0, 0]),
-    ("you can win on a column", [1, 2, 2, 1, 0, 0, 0, 0, 0]),
-    ("the opponent threatens the left column", [2, 0, 0, 0, 1, 0, 2, 0, 0]),
-    ("the opponent threatens the right column", [0, 0, 2, 0, 1, 2, 0, 0, 0]),
-    ("the opponent threatens the bottom row", [0, 0, 0, 0, 1, 0, 2, 2, 0]),
-    ("you can win, and the opponent could win too", [1, 1, 0, 2, 2, 0, 0, 0, 0]),
-    ("you can win down the middle, and the opponent could win too", [2, 1, 0, 2, 0, 0, 0, 1, 0]),
-    ("nothing to win or block, the centre is taken", [1, 0, 0, 0, 2, 0, 0, 0, 2]),
-    ("only sides are left", [2, 1, 2, 0, 2, 0, 1, 2, 1]),
-]
+def _positions(table: str) -> list[tuple[str, list[int]]]:
+    """(description, board) pairs from lines of a board's three rows, then its description."""
+    out = []
+    for line in table.strip().splitlines():
+        top, middle, bottom, description = line.split(maxsplit=3)
+        out.append((description, [int(c) for c in top + middle + bottom]))
+    return out
+
+
+# The exact cases, in the order they are asked (the board's rows, top first; 1 you, 2 the opponent);
+# each is checked against _rule_for by the tests.
+MOVE_CASES = _positions("""
+    000 000 000  an empty board (you move first)
+    200 000 000  the opponent took a corner first
+    000 020 000  the opponent took the centre first
+    120 012 000  you can win on the diagonal
+    122 100 000  you can win on a column
+    200 010 200  the opponent threatens the left column
+    002 012 000  the opponent threatens the right column
+    000 010 220  the opponent threatens the bottom row
+    110 220 000  you can win, and the opponent could win too
+    210 200 010  you can win down the middle, and the opponent could win too
+    100 020 002  nothing to win or block, the centre is taken
+    212 020 121  only sides are left
+""")
 
 
 def _move_problem(answer, cells) -> str | None:
@@ -235,35 +239,50 @@ def _wrong_move(rule, allowed, move, cells) -> str:
     return f"Your player played {move}, but here it should play {squares}."
 
 
+RULE_PLAYER = "Your rule_player"
+
+
+def _position(case: Case) -> str:
+    return f"In this position ({case.about}; 1 is you, 2 the opponent, 0 empty):\n{_picture(case.args[0])}\n"
+
+
+def _move(reply, case: Case) -> int:
+    """The square from the adapter's reply, else a Fail that names what is wrong with it."""
+    if reply["changed"]:
+        square = reply["changed"][0]
+        raise Fail(f"{_position(case)}Your rule_player changed the board it was given (square {square}). To try "
+                   "a move, put the mark on a copy (board.copy()), or put the 0 back afterwards.")
+    problem = _move_problem(reply["answer"], case.args[0])
+    if problem:
+        raise Fail(f"{_position(case)}Your rule_player {problem}")
+    return reply["answer"]
+
+
+def _wrong_rule(move, case: Case) -> str:
+    cells = case.args[0]
+    rule, allowed = _rule_for(cells)
+    return _position(case) + _wrong_move(rule, allowed, move, cells)
+
+
+RULE_MOVES = FunctionCases("rule_player", read=_move, same=lambda move, allowed: move in allowed, wrong=_wrong_rule)
+
+
 class RuleMoves(Task):
     """Exercise 2: in each position the rule player's move is one its rules allow.
 
     Win if you can; else block the opponent's win; else the centre; else a corner; else a side.
-    Params: ``seed`` and ``cases`` (random positions after :data:`MOVE_CASES`), ``exercise``.
+    Params: ``seed`` and ``cases`` (random positions after :data:`MOVE_CASES`).
     """
 
     name = "tictactoe.RuleMoves"
 
     def run(self, student):
-        exercise = self.exercise
         rng = np.random.default_rng(int(self.params.get("seed", 0)))
         cases = list(MOVE_CASES)
         cases += [("a position from a random game", cells)
                   for cells in _random_positions(rng, int(self.params.get("cases", 40)), finished=False)]
-        for description, cells in cases:
-            reply = _ask(student, exercise, "rule_player", cells, what="Your rule_player")
-            where = f"In this position ({description}; 1 is you, 2 the opponent, 0 empty):\n{_picture(cells)}\n"
-            if reply["changed"]:
-                square = reply["changed"][0]
-                raise Fail(f"{where}Your rule_player changed the board it was given (square {square}). To try "
-                           "a move, put the mark on a copy (board.copy()), or put the 0 back afterwards.")
-            answer = reply["answer"]
-            problem = _move_problem(answer, cells)
-            if problem:
-                raise Fail(f"{where}Your rule_player {problem}")
-            rule, allowed = _rule_for(cells)
-            if answer not in allowed:
-                raise Fail(where + _wrong_move(rule, allowed, answer, cells))
+        RULE_MOVES.run(student, [Case((cells,), _rule_for(cells)[1], label=RULE_PLAYER, about=description)
+                                 for description, cells in cases])
         return (f"Your rule player follows its rules in all {len(cases)} positions: it wins when it can, blocks "
                 "when it must, then takes the centre, a corner or a side.")
 
@@ -277,7 +296,6 @@ class RuleGames(Task):
     name = "tictactoe.RuleGames"
 
     def run(self, student):
-        exercise = self.exercise
         seeds = [int(s) for s in self.params.get("seeds", range(200))]
         if not seeds:
             raise Fail("Give at least one seed, for example seeds=range(200).")
@@ -288,7 +306,7 @@ class RuleGames(Task):
             done = False
             while not done:
                 cells = [int(c) for c in state]
-                reply = _ask(student, exercise, "rule_player", cells, what="Your rule_player")
+                reply = student.call("rule_player", cells, label=RULE_PLAYER)
                 problem = _move_problem(reply["answer"], cells)
                 if problem:
                     raise Fail(f"In the game with seed {seed}, in this position (1 is you, 2 the opponent):\n"
