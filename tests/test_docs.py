@@ -136,4 +136,5 @@ def test_the_number_of_tests_the_docs_give_is_about_right():
                          cwd=REPO, capture_output=True, text=True, timeout=300)
     collected = int(re.search(r"(\d+) tests? collected", run.stdout).group(1))
     for number in said:
-        assert 0.8 * collected <= number <= 1.2 * collected, f"the docs say about {number} tests; {collected} are collected"
+        assert 0.8 * collected <= number <= 1.2 * collected, (
+            f"the docs say about {number} tests; {collected} are collected")
