@@ -26,6 +26,24 @@ def find_lessons():
     return sorted(d.name for d in SOLUTIONS.iterdir() if (d / f"{d.name}.ipynb").is_file())
 
 
+# What makes a test take minutes besides nbgrader and notebook runs (marked slow in their files):
+# Chromium (a fixture that starts it, or the test asks for it itself) and the book's build.
+SLOW_FIXTURES = {"browser", "lab", "site", "page", "server"}
+
+
+def is_slow(item) -> bool:
+    code = getattr(getattr(item, "function", None), "__code__", None)
+    return bool(SLOW_FIXTURES.intersection(getattr(item, "fixturenames", ()))) or (
+        code is not None and "require_browser" in code.co_names)
+
+
+def pytest_collection_modifyitems(config, items):
+    """Marks the browser and book tests slow, so that `pytest -m "not slow"` is the quick tier."""
+    for item in items:
+        if is_slow(item):
+            item.add_marker(pytest.mark.slow)
+
+
 def pytest_generate_tests(metafunc):
     if "lesson" in metafunc.fixturenames:
         marks = metafunc.definition.iter_markers("parametrize")

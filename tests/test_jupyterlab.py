@@ -214,6 +214,12 @@ def no_dialog(tab) -> None:
 def open_notebook(tab, lab: Lab, lesson: str) -> None:
     tab.goto(lab.notebook_url(lesson))
     tab.wait_for_selector(".jp-Notebook .jp-Cell", timeout=90_000)
+    # JupyterLab puts a notebook's cells on the page a few at a time, when the browser is idle (its
+    # default windowing mode): on a busy machine the last ones come seconds later. The test finds
+    # cells by their place on the page, so it waits for all of them.
+    cells = len(nbformat.read(lab.root / lesson / f"{lesson}.ipynb", as_version=4).cells)
+    tab.wait_for_function(f"() => document.querySelectorAll('.jp-Notebook .jp-Cell').length >= {cells}",
+                          timeout=90_000)
     tab.wait_for_function(KERNEL_IDLE_JS, timeout=90_000)  # the kernel has started and connected
     no_dialog(tab)
 
