@@ -136,9 +136,10 @@ class KernelStudent(Student):
     def get_attr(self, handle, name: str, label=None, hint=None):
         return self._ask({"op": "get_attr", "target": self._target(handle), "name": name, "label": label}, hint)
 
-    def set_attr(self, handle, name: str, value) -> None:
+    def set_attr(self, handle, name: str, value, label=None, hint=None) -> None:
         args, _ = self._args([value], {})
-        self._ask({"op": "set_attr", "target": self._target(handle), "name": name, "args": args})
+        self._ask({"op": "set_attr", "target": self._target(handle), "name": name, "args": args, "label": label},
+                  hint)
 
     def make_env(self, env_id: str, **kwargs) -> Handle:
         return self._ask({"op": "make_env", "env_id": env_id, "kwargs": to_plain(kwargs)})
@@ -215,7 +216,7 @@ def judge_session(task: Task, student: KernelStudent, exercise: str) -> dict:
             message, verdict = task.run(student), "pass"
             if student.pending is not None:
                 raise student.pending
-        except StudentError as error:
+        except StudentError:
             if student.pending is not None:
                 raise student.pending from None
             raise

@@ -13,6 +13,10 @@ names the mistake.
 
 from __future__ import annotations
 
+import math
+
+from helpers.checks.wire import NOT_PLAIN
+
 
 class Fail(Exception):
     """The answer is wrong; ``str(error)`` is the message the student sees."""
@@ -55,23 +59,23 @@ class Student:
     def call_method(self, handle, method: str, *args, **kwargs):
         raise NotImplementedError
 
-    def call_many(self, calls, method: str | None = None, label=None) -> list:
+    def call_many(self, calls, method: str | None = None, label=None, hint=None) -> list:
         """``call`` (or ``call_method``) for each ``(target, args)`` in ``calls``; a judge may send them at once."""
         if method is None:
-            return [self.call(target, *args, label=label) for target, args in calls]
-        return [self.call_method(target, method, *args, label=label) for target, args in calls]
+            return [self.call(target, *args, label=label, hint=hint) for target, args in calls]
+        return [self.call_method(target, method, *args, label=label, hint=hint) for target, args in calls]
 
-    def get_attr(self, handle, name: str):
+    def get_attr(self, handle, name: str, label=None, hint=None):
         raise NotImplementedError
 
-    def set_attr(self, handle, name: str, value) -> None:
+    def set_attr(self, handle, name: str, value, label=None, hint=None) -> None:
         raise NotImplementedError
 
     # Additions (helpers.checks.client implements them):
     #
-    # - ``call`` and ``call_method`` also take ``label=...``: the words the student's messages use
-    #   for the call (``"get_action"``, ``"average_score([1, 2])"``), and ``hint=...``: what a crash
-    #   in that call adds to the crash sentence (see :mod:`judge.verdicts`).
+    # - ``call``, ``call_method``, ``get_attr`` and ``set_attr`` also take ``label=...``: the words the
+    #   student's messages use for the call (``"get_action"``, ``"average_score([1, 2])"``), and
+    #   ``hint=...``: what a crash in that call adds to the crash sentence (see :mod:`judge.verdicts`).
     # - Arguments may be numpy arrays (the student's code gets a numpy array back), tuples,
     #   :class:`Handle` s, and :class:`Lent` objects (the judge's own objects: the student's code
     #   gets a stand-in whose listed methods the judge answers, so nested calls work: a game the
@@ -141,6 +145,34 @@ def plain_number(value, what: str) -> float:
     raise Fail(f"{what} returned {shown}, but it should return a number.")
 
 
+def close(a, b) -> bool:
+    """Both are numbers (ints or floats, not True/False) and equal but for rounding.
+
+    >>> close(0.1 + 0.2, 0.3), close(1, True), close(None, 0)
+    (True, False, False)
+    """
+    try:
+        return type(a) in (int, float) and type(b) in (int, float) and math.isclose(a, b, rel_tol=1e-9, abs_tol=1e-9)
+    except (TypeError, ValueError):
+        return False
+
+
+def shown(value) -> str:
+    """A value in a message: a number to 4 digits, what the kernel marked by its kind, anything else as repr.
+
+    The kernel's adapters mark an answer that cannot cross as plain data
+    (:func:`helpers.checks.wire.plain_or_named`).
+
+    >>> shown(2 / 3), shown({"__not_plain__": "list"}), shown("left"), shown(None)
+    ('0.6667', 'a list', "'left'", 'None')
+    """
+    if type(value) in (int, float):
+        return f"{value:.4g}"
+    if isinstance(value, dict) and NOT_PLAIN in value:
+        return f"a {value[NOT_PLAIN]}"
+    return repr(value)
+
+
 class Task:
     """One check. Subclasses set ``name`` and implement :meth:`run`.
 
@@ -164,23 +196,3 @@ class Task:
     def run(self, student: Student) -> str:
         """Judge the student's answer; return the praise, or raise :class:`Fail`."""
         raise NotImplementedError
-
-
-def make_agent(task: "Task", student: "Student", env_id: str) -> "Handle":
-    """The student's agent class (``agent_class``) made with a game of its own; Fail names what is wrong."""
-    name = str(task.params.get("agent_name") or "your class")
-    env = student.make_env(env_id)
-    try:
-        handle = student.call("agent_class", env, label=f"{name}(env)")
-    except StudentError as error:
-        if error.kind == "TypeError" and ("argument" in error.message or "not callable" in error.message):
-            raise Fail(f"Could not make your agent with {name}(env): {error.message}. "
-                       "Its __init__ should take one argument besides self: the environment.") from None
-        raise
-    if not isinstance(handle, Handle):
-        raise Fail(f"{name}(env) should make an agent object, but it gave {handle!r}.")
-    try:
-        student.get_attr(handle, "get_action")
-    except StudentError:
-        raise Fail(f"{name} has no get_action(state) method.") from None
-    return handle

@@ -354,7 +354,7 @@ def test_a_ten_game_check_is_quick():
 
 
 def test_games_played_side_by_side_score_as_games_played_one_by_one():
-    from judge.lessons.cartpole import _game, play_side_by_side
+    from judge.games import cartpole as _game, play_side_by_side
 
     def rule(state):
         return int(state[2] > 0)  # falls after a few dozen steps, differently for each seed

@@ -111,7 +111,7 @@ def check_gradient_step(gradient_step, *, seed: int = 0, cases: int = 6, exercis
 def _network(choose_action, weights, exercise):
     __tracebackhide__ = True
     if weights is None:  # the training cell waited for an unfinished exercise
-        raise CheckFailed(not_done_message(exercise), exercise)
+        raise CheckFailed(not_done_message(exercise), exercise, not_done=True)
     arrays = weights
 
     def policy(state):

@@ -12,72 +12,20 @@ import math
 
 import numpy as np
 
-from judge.toolkit import Fail, Handle, Lent, Task, make_agent, plain_number
+from judge.agents import Agent, float32_state
+from judge.games import BETTER_THAN_LEANING, CARTPOLE_ACTIONS, SOLVED, cartpole, play_side_by_side
+from judge.toolkit import Fail, Lent, Task, plain_number
 
 ENV_ID = "CartPole-v1"
-SOLVED = 475  # CartPole-v1's official "solved" average score
-BETTER_THAN_LEANING = 150  # the pole-angle agent averages about 40
-_NAMES = {0: "push left", 1: "push right"}
+REFUSED = "Your agent chose an action CartPole does not accept: {problem}"
 
 
-class _Game:
-    """CartPole-v1 without Gymnasium's checking wrappers (the judge checks actions itself): faster."""
-
-    def __init__(self):
-        from gymnasium.envs.classic_control.cartpole import CartPoleEnv
-
-        self.env, self.steps = CartPoleEnv(), 0
-        self.limit = 500  # CartPole-v1's time limit
-
-    def reset(self, *, seed=None, options=None):
-        self.steps = 0
-        return self.env.reset(seed=seed, options=options)
-
-    def step(self, action):
-        state, reward, terminated, truncated, info = self.env.step(action)
-        self.steps += 1
-        return state, reward, terminated, truncated or self.steps >= self.limit, info
-
-
-def _game():
-    return _Game()
-
-
-def _action_problem(action):
-    if type(action) is int and action in _NAMES:
-        return None
-    from helpers.spaces import action_problem
-    from gymnasium.spaces import Discrete
-
-    if isinstance(action, Handle):
-        return (f"your agent returned a {action.type_name} object, but this game wants one whole number: "
-                "0 (push left) or 1 (push right).")
-    return action_problem(action, Discrete(2), _NAMES)
-
-
-def _state(values) -> np.ndarray:
-    return np.asarray(values, dtype=np.float32)
-
-
-def _checked(action, who="Your agent"):
-    problem = _action_problem(action)
-    if problem is not None:
-        raise Fail(f"{who} chose an action CartPole does not accept: {problem}")
-    return action
-
-
-class _Agent:
+def _agent(task, student) -> Agent:
     """The student's agent, made in their kernel with a game of its own."""
-
-    def __init__(self, task, student):
-        self.student = student
-        self.handle = make_agent(task, student, ENV_ID)
-
-    def act(self, state) -> int:
-        return _checked(self.student.call_method(self.handle, "get_action", _state(state), label="get_action"))
+    return Agent.made_with_game(task, student, ENV_ID, actions=CARTPOLE_ACTIONS, refused=REFUSED)
 
 
-def _play(agent: _Agent, env, seed: int, record=None) -> float:
+def _play(agent: Agent, env, seed: int, record=None) -> float:
     state, _ = env.reset(seed=int(seed))
     total = 0.0
     while True:
@@ -88,29 +36,6 @@ def _play(agent: _Agent, env, seed: int, record=None) -> float:
         total += float(reward)
         if terminated or truncated:
             return total
-
-
-def play_side_by_side(choose, seeds) -> list[float]:
-    """One CartPole game per seed, played all at once; the total reward of each.
-
-    ``choose(asked)`` gets ``[(game number, state), ...]`` for the games still going and returns
-    their actions in that order: one question to the student's kernel a step for all the games,
-    instead of one a step for each (the checks are several times faster that way).
-    """
-    games = [_game() for _ in seeds]
-    states = [game.reset(seed=int(seed))[0] for game, seed in zip(games, seeds)]
-    totals = [0.0] * len(games)
-    going = list(range(len(games)))
-    while going:
-        actions = choose([(number, states[number]) for number in going])
-        still = []
-        for number, action in zip(going, actions):
-            states[number], reward, terminated, truncated, _ = games[number].step(action)
-            totals[number] += float(reward)
-            if not (terminated or truncated):
-                still.append(number)
-        going = still
-    return totals
 
 
 # -- lesson 2, exercise 1 ----------------------------------------------------------------------------
@@ -126,9 +51,9 @@ class RandomAgent(Task):
     LOW, HIGH = 0.3, 0.7  # a fair coin stays inside these in hundreds of choices (beyond 7 sd)
 
     def run(self, student):
-        agent = _Agent(self, student)
+        agent = _agent(self, student)
         seen = []  # (state, action)
-        env = _game()
+        env = cartpole()
         for seed in self.params.get("seeds", [0, 1, 2]):
             _play(agent, env, seed, record=lambda s, a: seen.append((list(map(float, s)), a)))
         rng = np.random.default_rng(20250301)
@@ -201,7 +126,7 @@ class _Spy:
     """
 
     def __init__(self, rewards: str):
-        self.env = _game()
+        self.env = cartpole()
         self.other = rewards == "other"
         self.resets, self.reset_seeds, self.steps, self.rewards = 0, [], 0, 0.0
         self.finished = False
@@ -221,7 +146,7 @@ class _Spy:
         if self.finished:
             raise Fail("Your loop kept playing after the game was over. Stop as soon as `terminated` or "
                        "`truncated` is True (truncated means the time limit of 500 steps ran out).")
-        problem = _action_problem(action)
+        problem = CARTPOLE_ACTIONS.problem(action)
         if problem is not None:
             raise Fail(f"Your loop gave env.step something that is not an action: {problem} "
                        "Give env.step the action the agent chose.")
@@ -236,7 +161,7 @@ class _Spy:
 
 
 def _steps_of(rule, seed) -> int:
-    env = _game()
+    env = cartpole()
     state, _ = env.reset(seed=int(seed))
     steps = 0
     while True:
@@ -295,7 +220,7 @@ class LeaningAgent(Task):
     name = "cartpole.LeaningAgent"
 
     def run(self, student):
-        agent = _Agent(self, student)
+        agent = _agent(self, student)
         angles = [float(a) for a in self.params.get("angles", [0.05, -0.05, 0.15, -0.15])]
         for angle in angles + [a for a in TINY_ANGLES if a not in angles]:
             for cart_velocity, pole_velocity in ((0.0, 0.0), (0.3, -0.2), (-0.3, 0.2)):
@@ -320,12 +245,12 @@ class _Average(Task):
         seeds = [int(s) for s in self.params.get("seeds", range(10))]
         if not seeds:
             raise Fail("This check needs at least one seed.")
-        agents = [make_agent(self, student, ENV_ID) for _ in seeds]  # a fresh agent for each game
+        agents = [_agent(self, student) for _ in seeds]  # a fresh agent for each game
 
         def choose(asked):
-            actions = student.call_many([(agents[number], (_state(state),)) for number, state in asked],
+            actions = student.call_many([(agents[number].handle, (float32_state(state),)) for number, state in asked],
                                         "get_action", label="get_action")
-            return [_checked(action) for action in actions]
+            return [agents[0].check(action) for action in actions]
 
         scores = play_side_by_side(choose, seeds)
         facts = dict(mean=sum(scores) / len(scores), games=len(scores), worst=min(scores), best=max(scores),

@@ -12,10 +12,12 @@ import itertools
 
 import numpy as np
 
+from gymnasium.spaces import Discrete
+
 from helpers.checks.lunar import BETTER_THAN_RANDOM, MAX_ROWS, PART_SETTINGS, POSITIVE, SOLVED, TRAINED_TARGET
-from judge.toolkit import Fail, Handle, NotDone, StudentError, Task, make_agent
-from judge.lessons.mountaincar_q import _Car
-from judge.lessons.qlearning import QUpdate, _close, _expected, _not_done, _number
+from judge.agents import Actions, Agent, check_greediness, check_seeded
+from judge.qupdate import QUpdateCheck, expected_update
+from judge.toolkit import Fail, NotDone, Task, close, shown
 
 ENV_ID = "LunarLander-v3"
 ACTIONS = {0: "do nothing", 1: "fire the left engine", 2: "fire the main engine", 3: "fire the right engine"}
@@ -31,17 +33,9 @@ def _game():
     return gym.make(ENV_ID)  # with its 1000-step limit
 
 
-def _action_problem(action):
-    if type(action) is int and action in ACTIONS:
-        return None
-    from gymnasium.spaces import Discrete
-
-    from helpers.spaces import action_problem
-
-    if isinstance(action, Handle):
-        return (f"it returned a {action.type_name} object, but this game wants one whole number from 0 to 3 "
-                "(0 nothing, 1 left engine, 2 main engine, 3 right engine).")
-    return action_problem(action, Discrete(4), ACTIONS) or f"{action!r} is not one of the actions 0, 1, 2, 3."
+ENGINES = Actions(Discrete(4), ACTIONS, who="it",
+                  wants="one whole number from 0 to 3 (0 nothing, 1 left engine, 2 main engine, 3 right engine)",
+                  fallback=lambda action: f"{action!r} is not one of the actions 0, 1, 2, 3.")
 
 
 def play(choose, seed: int) -> tuple[float, int, bool]:
@@ -66,29 +60,23 @@ class _Tier(Task):
     target = 0
     too_low = praise = ""
 
+    def crash_hint(self, error) -> str:
+        if error.kind != "HeuristicNotAllowed":
+            return ""
+        name = str(self.params.get("agent_name") or "your class")
+        return (f"{name}'s get_action asks Gymnasium's heuristic (directly or through built_in_pilot) which engine "
+                "to fire: that is Gymnasium's pilot, not yours. Exercise 1 asks for rules of your own: if ... "
+                "return ... on the angle, the speeds and the height.")
+
     def run(self, student):
         name = str(self.params.get("agent_name") or "your class")
-        handle = make_agent(self, student, ENV_ID)
+        pilot = Agent.made_with_game(self, student, ENV_ID, actions=ENGINES,
+                                     refused=f"{name}'s get_action chose an action LunarLander does not accept: "
+                                             "{problem}")
         seeds = [int(s) for s in self.params.get("seeds", range(10))]
         if not seeds:
             raise Fail("This check needs at least one seed, for example seeds=range(10).")
-
-        def choose(state):
-            try:
-                action = student.call_method(handle, "get_action", np.asarray(state, dtype=np.float32),
-                                             label="get_action")
-            except StudentError as error:
-                if error.kind != "HeuristicNotAllowed":
-                    raise
-                raise Fail(f"{name}'s get_action asks Gymnasium's heuristic (directly or through built_in_pilot) "
-                           "which engine to fire: that is Gymnasium's pilot, not yours. Exercise 1 asks for rules of "
-                           "your own: if ... return ... on the angle, the speeds and the height.") from None
-            problem = _action_problem(action)
-            if problem is not None:
-                raise Fail(f"{name}'s get_action chose an action LunarLander does not accept: {problem}")
-            return action
-
-        scores = [play(choose, seed)[0] for seed in seeds]
+        scores = [play(pilot.act, seed)[0] for seed in seeds]
         facts = dict(mean=float(np.mean(scores)), games=len(scores), worst=min(scores), best=max(scores),
                      target=self.target)
         if facts["mean"] < self.target:
@@ -164,11 +152,11 @@ def lander_update_cases(seed: int, count: int):
         reward = float(rng.choice([-100.0, 100.0])) if terminated else round(float(rng.uniform(-3, 3)), 2)
         step = (state, int(rng.integers(4)), next_state, reward, terminated)
         lr, gamma = round(float(rng.uniform(0.05, 0.9)), 2), round(float(rng.uniform(0.8, 1.0)), 2)
-        fixed.append(("a random step", q, step, lr, gamma, _expected(q, step, lr, gamma)))
+        fixed.append(("a random step", q, step, lr, gamma, expected_update(q, step, lr, gamma)))
     return fixed
 
 
-class LanderUpdate(QUpdate):
+class LanderUpdate(QUpdateCheck):
     """Exercise 2: lesson 7's ``q_update`` on Lunar Lander steps (162 rows, 4 actions).
 
     Params: ``seed`` and ``cases`` (random steps after the fixed ones).
@@ -208,50 +196,47 @@ def too_big(rows: int) -> str:
             "coarse: 4 to 6 values, 2 or 3 boxes each, a few hundred rows (2 x 3 x 3 x 3 x 3 = 162).")
 
 
-class _Lander(_Car):
-    """One of the student's agents: a table of any number of rows (one per box) and 4 columns.
+def _engine(action, state) -> int:
+    problem = ENGINES.problem(action)
+    if problem is not None:
+        raise Fail(f"Your agent's get_action chose something LunarLander does not accept: {problem}"
+                   + (" Did you forget to `return` it?" if action is None else ""))
+    return action
 
-    The judge never reads the whole table: only its shape, its nonzero cells and the rows it asks about.
-    """
 
-    parameters = _PARAMETERS
+def _new_lander(student, settings) -> Agent:
+    return Agent.made_with_settings(student, settings, parameters=_PARAMETERS, callable_hint=False,
+                                    example="check_lander_agent(LanderAgent, state_of)", check=_engine, via="act")
 
-    def table_info(self) -> dict:
-        seen = self._do("Reading agent.q", self.student.call, "table", self.handle)
-        make = "np.zeros((ROWS, 4))"
-        if seen is None:
-            raise Fail(f"Your agent has no q-table: make it in __init__ as self.q = {make}, one row per box.")
-        shape = seen.get("shape")
-        if not shape or len(shape) != 2 or shape[1] != 4 or shape[0] < 2:
-            what = f"has shape {tuple(shape)}" if shape else f"is a {seen.get('type')}, not a numpy table"
-            hint = (" One row per box: state_of numbers the boxes, so the table is not one dimension per value."
-                    if shape and len(shape) > 2 else "")
-            raise Fail(f"agent.q {what}, but it needs one row per box (ROWS rows) and 4 columns, one per action: "
-                       f"{make}.{hint}")
-        if shape[0] > MAX_ROWS:
-            raise Fail(too_big(shape[0]))
-        if seen.get("nonzero") is None:
-            raise Fail(f"agent.q holds things that are not numbers: make it with {make}.")
-        return seen
 
-    def cells(self) -> dict:
-        """The nonzero cells of the table: {(row, column): value}."""
-        return {(r, c): v for r, c, v in self.table_info()["cells"]}
+def _table_info(agent: Agent) -> dict:
+    """The table's shape and nonzero cells: the judge never reads the whole table, only the rows it asks about."""
+    seen = agent.adapter("table", label="Reading agent.q")
+    make = "np.zeros((ROWS, 4))"
+    if seen is None:
+        raise Fail(f"Your agent has no q-table: make it in __init__ as self.q = {make}, one row per box.")
+    shape = seen.get("shape")
+    if not shape or len(shape) != 2 or shape[1] != 4 or shape[0] < 2:
+        what = f"has shape {tuple(shape)}" if shape else f"is a {seen.get('type')}, not a numpy table"
+        hint = (" One row per box: state_of numbers the boxes, so the table is not one dimension per value."
+                if shape and len(shape) > 2 else "")
+        raise Fail(f"agent.q {what}, but it needs one row per box (ROWS rows) and 4 columns, one per action: "
+                   f"{make}.{hint}")
+    if shape[0] > MAX_ROWS:
+        raise Fail(too_big(shape[0]))
+    if seen.get("nonzero") is None:
+        raise Fail(f"agent.q holds things that are not numbers: make it with {make}.")
+    return seen
 
-    def row(self, row: int) -> list:
-        return self._do("Reading agent.q", self.student.call, "row", self.handle, int(row))
 
-    def index_error_hint(self) -> str:
-        return (" A row of the table is one whole number: train should turn both observations into rows with "
-                "state_of, then give q_update helpers.Experience(row, action, next_row, reward, terminated).")
+def _cells(agent: Agent) -> dict:
+    """The nonzero cells of the table: {(row, column): value}."""
+    return {(r, c): v for r, c, v in _table_info(agent)["cells"]}
 
-    def action(self, observation) -> int:
-        got = self._do("get_action", self.student.call, "act", self.handle, np.float32(observation))
-        problem = _action_problem(got)
-        if problem is not None:
-            raise Fail(f"Your agent's get_action chose something LunarLander does not accept: {problem}"
-                       + (" Did you forget to `return` it?" if got is None else ""))
-        return got
+
+ROW_HINT = {"IndexError": "A row of the table is one whole number: train should turn both observations into rows "
+                          "with state_of, then give q_update helpers.Experience(row, action, next_row, reward, "
+                          "terminated)."}
 
 
 def chosen_problem(chosen) -> str | None:
@@ -266,14 +251,22 @@ def chosen_problem(chosen) -> str | None:
                     "one entry, with its range and its number of boxes.")
     for entry in chosen:
         index, low, high, boxes = entry
-        shown = f"({index}, {low:g}, {high:g}, {boxes})"
+        entry_words = f"({index}, {low:g}, {high:g}, {boxes})"
         if not 0 <= index <= 7:
-            return f"In CHOSEN, {shown} has index {index}, but the state has 8 values, 0 to 7."
+            return f"In CHOSEN, {entry_words} has index {index}, but the state has 8 values, 0 to 7."
         if not low < high:
-            return f"In CHOSEN, {shown} has low {low:g} and high {high:g}: low must be below high."
+            return f"In CHOSEN, {entry_words} has low {low:g} and high {high:g}: low must be below high."
         if boxes < 2:
-            return f"In CHOSEN, {shown} has {boxes} box: one box tells the agent nothing. Use 2 or 3."
+            return f"In CHOSEN, {entry_words} has {boxes} box: one box tells the agent nothing. Use 2 or 3."
     return None
+
+
+EXPLORES = ("With epsilon 1 your agent always chose the same action: it never explores. get_action should use "
+            "self.epsilon with your epsilon_greedy.")
+SAME_SEED = ("Two agents made with the same seed chose different moves. Make the agent's random generator from its "
+             "seed (self.rng = np.random.default_rng(seed)) and give it to epsilon_greedy.")
+SEED_IGNORED = ("Agents made with seeds 3 and 4 chose exactly the same moves: your agent ignores its seed. Make its "
+                "random generator with np.random.default_rng(seed).")
 
 
 class LanderAgent(Task):
@@ -283,23 +276,20 @@ class LanderAgent(Task):
     """
 
     name = "lunar.LanderAgent"
+    not_done = ("{exercise} isn't done yet: your agent (or a function it uses from Exercises 1 to 3) still says "
+                "`raise NotImplementedError()`. Finish it, run its cell, then run this test again.")
 
     def _row_of(self, student, state, rows) -> int:
-        shown = np.round(np.asarray(state, dtype=float), 3).tolist()
-        try:
-            row = student.call("state_of", np.float32(state), label="state_of")
-        except NotDone:
-            raise _not_done(self.exercise) from None
-        except StudentError as error:
-            raise Fail(f"state_of({shown}) crashed with {error.kind}: {error.message}") from None
+        values = np.round(np.asarray(state, dtype=float), 3).tolist()
+        row = student.call("state_of", np.float32(state), label=f"state_of({values})")
         if row is None:
-            raise Fail(f"state_of({shown}) gave None: your function worked out a row but did not `return` it.")
+            raise Fail(f"state_of({values}) gave None: your function worked out a row but did not `return` it.")
         if type(row) is float and row == int(row):
-            raise Fail(f"state_of({shown}) gave {row!r}, a decimal number. A row number is a whole number: use int(...).")
+            raise Fail(f"state_of({values}) gave {row!r}, a decimal number. A row number is a whole number: use int(...).")
         if type(row) is not int:
-            raise Fail(f"state_of({shown}) gave {_number(row)}, but it should give one whole number: a row of the q-table.")
+            raise Fail(f"state_of({values}) gave {shown(row)}, but it should give one whole number: a row of the q-table.")
         if not 0 <= row < rows:
-            raise Fail(f"state_of({shown}) gave row {row}, but the agent's table has rows 0 to {rows - 1}. "
+            raise Fail(f"state_of({values}) gave row {row}, but the agent's table has rows 0 to {rows - 1}. "
                        "Make the table with ROWS rows, the product of your numbers of boxes, and number the boxes "
                        "from 0: row = row * boxes + box, value by value.")
         return row
@@ -327,17 +317,19 @@ class LanderAgent(Task):
             owner[row] = combination
 
     def run(self, student):
-        ex = self.exercise
         seed = int(self.params.get("seed", 0))
 
         def new(agent_seed=0):
-            return _Lander(student, ex, {**PART_SETTINGS, "seed": agent_seed})
+            return _new_lander(student, {**PART_SETTINGS, "seed": agent_seed})
+
+        def train(step):
+            agent.train_on_observations(step, hint=ROW_HINT)
 
         chosen = self.params.get("chosen")
         if chosen is not None and chosen_problem(chosen):
             raise Fail(chosen_problem(chosen))
         agent = new()
-        table = agent.table_info()
+        table = _table_info(agent)
         rows = table["shape"][0]
         if table["nonzero"]:
             raise Fail("A new agent's q-table should be all zeros (it knows nothing yet), but it isn't.")
@@ -347,9 +339,9 @@ class LanderAgent(Task):
                 raise Fail(f"agent.q has {rows} rows, but your CHOSEN makes {' x '.join(map(str, sizes))} = "
                            f"{int(np.prod(sizes))} combinations of boxes, one row each: ROWS should be the product "
                            "of your numbers of boxes.")
-        if not _close(agent.epsilon(), PART_SETTINGS["epsilon"]):
+        if not close(agent.epsilon(), PART_SETTINGS["epsilon"]):
             raise Fail(f"LanderAgent(epsilon={PART_SETTINGS['epsilon']}, ...) should start with agent.epsilon = "
-                       f"{PART_SETTINGS['epsilon']}, but it is {_number(agent.epsilon())}. Store it: "
+                       f"{PART_SETTINGS['epsilon']}, but it is {shown(agent.epsilon())}. Store it: "
                        "self.epsilon = epsilon.")
 
         states = sample_states(seed)
@@ -372,12 +364,12 @@ class LanderAgent(Task):
         i, j = pairs[0]
         before, after = picked[i], picked[j]
         action = 2
-        agent.train((before, action, after, -1.0, False))
-        q = agent.cells()
+        train((before, action, after, -1.0, False))
+        q = _cells(agent)
         lr = PART_SETTINGS["learning_rate"]
         changed = sorted(q)
         right = (row_of[i], action)
-        shown = np.round(np.asarray(before, dtype=float), 3).tolist()
+        start = np.round(np.asarray(before, dtype=float), 3).tolist()
         if not changed:
             raise Fail("After agent.train(experience) the q-table is still all zeros: train should turn both "
                        "observations into rows with state_of and call q_update(self.q, ...).")
@@ -389,14 +381,14 @@ class LanderAgent(Task):
                 why = f"the column should be the action itself, {action} (the table has one column per action)"
             else:
                 why = "use state_of(observation) to find the row, the same function get_action uses"
-            raise Fail(f"One step from the state {shown} (your state_of gives row {row_of[i]}) with action {action} "
+            raise Fail(f"One step from the state {start} (your state_of gives row {row_of[i]}) with action {action} "
                        f"should change q[{right[0]}, {action}] only, but your agent changed q[{row}, {column}]: "
                        f"{why}.")
-        if not _close(float(q[right]), -lr):
+        if not close(float(q[right]), -lr):
             raise Fail(f"After one step with reward -1 from a new table (learning_rate={lr}), q[{right[0]}, {action}] "
-                       f"should be {-lr}, but it is {_number(float(q[right]))}. train should call q_update with "
+                       f"should be {-lr}, but it is {shown(float(q[right]))}. train should call q_update with "
                        "self.learning_rate and self.discount, and the rows of both observations.")
-        if not _close(agent.epsilon(), PART_SETTINGS["epsilon"]):
+        if not close(agent.epsilon(), PART_SETTINGS["epsilon"]):
             raise Fail("Calling train changed epsilon. Epsilon shrinks once per game, in reduce_greediness.")
 
         # get_action follows the table at epsilon 0: in fresh boxes, make one action the best
@@ -411,40 +403,21 @@ class LanderAgent(Task):
             state = picked[k]
             best = int(rng.integers(4))
             for other in set(ACTIONS) - {best}:
-                agent.train((state, other, state, -1.0, True))  # the other actions now look worse
-            chose = agent.action(state)
+                train((state, other, state, -1.0, True))  # the other actions now look worse
+            chose = agent.act(state)
             if chose != best:
                 row = row_of[k]
+                learned = agent.adapter("row", int(row), label="Reading agent.q")
                 raise Fail(f"Your agent learned that action {best} is best in row {row} (the row state_of gives for "
                            f"{np.round(np.asarray(state, dtype=float), 3).tolist()}; agent.q[{row}] is "
-                           f"{np.round(agent.row(row), 3).tolist()}), yet with epsilon 0 it chose {chose}. get_action "
+                           f"{np.round(learned, 3).tolist()}), yet with epsilon 0 it chose {chose}. get_action "
                            "should choose with epsilon_greedy from self.q[state_of(observation)], self.epsilon and "
                            "self.rng.")
         if agent.epsilon() != 0:
             raise Fail("Calling get_action changed epsilon. Epsilon shrinks once per game, in reduce_greediness.")
-        agent.set("epsilon", 1.0)
-        if len({agent.action(picked[0]) for _ in range(60)}) <= 1:
-            raise Fail("With epsilon 1 your agent always chose the same action: it never explores. get_action "
-                       "should use self.epsilon with your epsilon_greedy.")
-        if not _close(agent.epsilon(), 1.0):
-            raise Fail("Calling get_action changed epsilon. Epsilon shrinks once per game, in reduce_greediness.")
-
-        agent._do("reduce_greediness()", student.call_method, agent.handle, "reduce_greediness")
-        if not _close(agent.epsilon(), PART_SETTINGS["epsilon_decay"]):
-            raise Fail(f"After one reduce_greediness(), epsilon should go from 1.0 to {PART_SETTINGS['epsilon_decay']}"
-                       f", but it is {_number(agent.epsilon())}. Use decay_epsilon with self.epsilon_decay and "
-                       "self.epsilon_min.")
-
-        def moves(agent_seed):
-            twin = new(agent_seed)
-            return [twin.action(picked[0]) for _ in range(40)]
-
-        if moves(3) != moves(3):
-            raise Fail("Two agents made with the same seed chose different moves. Make the agent's random generator "
-                       "from its seed (self.rng = np.random.default_rng(seed)) and give it to epsilon_greedy.")
-        if moves(3) == moves(4):
-            raise Fail("Agents made with seeds 3 and 4 chose exactly the same moves: your agent ignores its seed. "
-                       "Make its random generator with np.random.default_rng(seed).")
+        check_greediness(agent, picked[0], PART_SETTINGS["epsilon_decay"], EXPLORES)
+        check_seeded(lambda agent_seed: [new(agent_seed).act(picked[0]) for _ in range(40)], 3, 4, SAME_SEED,
+                     SEED_IGNORED)
         return (f"Your agent keeps one row per box ({rows} rows; {len(used)} of them used by {len(picked)} states "
                 "of real games), learns in the row of the state the lander was in, follows its table, explores "
                 "with epsilon and repeats itself with the same seed.")
@@ -467,14 +440,9 @@ class TrainedLander(Task):
         target = max(float(self.params.get("target", TRAINED_TARGET)), TRAINED_TARGET)
         if not seeds:
             raise Fail("Give at least one seed, for example seeds=range(10).")
-        try:
-            info = student.call("info")
-        except NotDone:
-            raise _not_done(self.exercise) from None
-        except StudentError as error:
-            raise Fail(f"Reading your agent crashed with {error.kind}: {error.message}") from None
+        info = student.call("info", label="Reading your agent")
         if info is None:
-            raise Fail(f"{self.exercise} isn't done yet: there is no trained agent (`agent` is None). Finish "
+            raise NotDone(f"{self.exercise} isn't done yet: there is no trained agent (`agent` is None). Finish "
                        "Exercises 2 and 3, run their cells, then the training cell above (it makes `agent` and "
                        "trains it), then this test.")
         if not info.get("is_instance"):
@@ -491,13 +459,8 @@ class TrainedLander(Task):
                        "cell above (it trains `agent`), then this test.")
 
         def choose(state):
-            try:
-                action = student.call("act", np.asarray(state, dtype=np.float32), label="get_action")
-            except NotDone:
-                raise _not_done(self.exercise) from None
-            except StudentError as error:
-                raise Fail(f"Your agent's get_action crashed with {error.kind}: {error.message}") from None
-            problem = _action_problem(action)
+            action = student.call("act", np.asarray(state, dtype=np.float32), label="Your agent's get_action")
+            problem = ENGINES.problem(action)
             if problem is not None:
                 raise Fail(f"Your agent's get_action chose something LunarLander does not accept: {problem}")
             return action

@@ -11,77 +11,22 @@ import math
 
 import numpy as np
 
-from judge.toolkit import Fail, Handle, Task, make_agent
+from judge.agents import Agent
+from judge.games import CONTINUOUS_CAR_ACTIONS, MOUNTAIN_CAR_ACTIONS, mountain_car
+from judge.toolkit import Fail, Task
 
 DISCRETE_ID = "MountainCar-v0"
 CONTINUOUS_ID = "MountainCarContinuous-v0"
 TIME_LIMIT = 200  # MountainCar-v0's steps per game
 FLAG = 0.5  # the goal position
-_NAMES = {0: "accelerate left", 1: "don't accelerate", 2: "accelerate right"}
+_NAMES = MOUNTAIN_CAR_ACTIONS.names
 _LIMITS = np.array([[-1.2, -0.07], [0.6, 0.07]])  # the lowest and highest position and velocity
 
 
-class _Game:
-    """A Mountain Car game without Gymnasium's checking wrappers (the judge checks actions itself)."""
-
-    def __init__(self, continuous: bool = False, limit: int = TIME_LIMIT):
-        if continuous:
-            from gymnasium.envs.classic_control.continuous_mountain_car import Continuous_MountainCarEnv as Env
-        else:
-            from gymnasium.envs.classic_control.mountain_car import MountainCarEnv as Env
-        self.env, self.limit, self.steps = Env(), limit, 0
-
-    def reset(self, seed):
-        self.steps = 0
-        state, _ = self.env.reset(seed=int(seed))
-        return state
-
-    def step(self, action):
-        state, reward, terminated, _, _ = self.env.step(action)
-        self.steps += 1
-        return state, float(reward), bool(terminated), self.steps >= self.limit
-
-
-def _discrete_problem(action):
-    if type(action) is int and action in _NAMES:
-        return None
-    if isinstance(action, Handle):
-        return (f"your agent returned a {action.type_name} object, but this game wants one whole number: "
-                "0 (accelerate left), 1 (don't accelerate) or 2 (accelerate right).")
-    from gymnasium.spaces import Discrete
-
-    from helpers.spaces import action_problem
-
-    return action_problem(action, Discrete(3), _NAMES)
-
-
-def _continuous_problem(action):
-    from gymnasium.spaces import Box
-
-    from helpers.spaces import action_problem
-
-    if isinstance(action, Handle):
-        return (f"your agent returned a {action.type_name} object, but this game wants a list of 1 decimal "
-                "number between -1.0 and 1.0, such as [0.25].")
-    if type(action) is list and len(action) == 1 and type(action[0]) is bool:
-        return f"your agent returned {action!r}, a list holding True/False, but this game wants a decimal number."
-    return action_problem(action, Box(-1.0, 1.0, shape=(1,), dtype=np.float32))
-
-
-class _Agent:
+def _agent(task, student, env_id, actions) -> Agent:
     """The student's agent, made in their kernel with a game of its own."""
-
-    def __init__(self, task, student, env_id, problem):
-        self.student, self.problem, self.env_id = student, problem, env_id
-        self.handle = make_agent(task, student, env_id)
-
-    def act(self, state):
-        action = self.student.call_method(self.handle, "get_action", np.asarray(state, dtype=np.float32),
-                                          label="get_action")
-        problem = self.problem(action)
-        if problem is not None:
-            raise Fail(f"Your agent chose an action {self.env_id} does not accept: {problem}")
-        return action
+    return Agent.made_with_game(task, student, env_id, actions=actions,
+                                refused=f"Your agent chose an action {env_id} does not accept: {{problem}}")
 
 
 def _probe_states(rng, count):
@@ -114,15 +59,15 @@ class RandomDiscrete(Task):
     name = "mountaincar.RandomDiscrete"
 
     def run(self, student):
-        agent = _Agent(self, student, DISCRETE_ID, _discrete_problem)
+        agent = _agent(self, student, DISCRETE_ID, MOUNTAIN_CAR_ACTIONS)
         played = []  # (state, action)
-        game = _Game()
+        game = mountain_car()
         for seed in self.params.get("seeds", [0, 1]):
-            state, over = game.reset(seed), False
+            state, over = game.reset(seed=int(seed))[0], False
             while not over:
                 action = agent.act(state)
                 played.append((list(map(float, state)), action))
-                state, _, terminated, truncated = game.step(action)
+                state, _, terminated, truncated, _ = game.step(action)
                 over = terminated or truncated
         asked, same = _ask_repeatedly(agent, np.random.default_rng(20261216))
         moves = played + asked
@@ -164,15 +109,15 @@ class RandomContinuous(Task):
     name = "mountaincar.RandomContinuous"
 
     def run(self, student):
-        agent = _Agent(self, student, CONTINUOUS_ID, _continuous_problem)
+        agent = _agent(self, student, CONTINUOUS_ID, CONTINUOUS_CAR_ACTIONS)
         moves = []
-        game = _Game(continuous=True, limit=int(self.params.get("steps", 150)))
+        game = mountain_car(continuous=True, limit=int(self.params.get("steps", 150)))
         for seed in self.params.get("seeds", [0]):
-            state, over = game.reset(seed), False
+            state, over = game.reset(seed=int(seed))[0], False
             while not over:
                 action = agent.act(state)
                 moves.append(float(action[0]))
-                state, _, terminated, truncated = game.step(np.asarray(action, dtype=np.float32))
+                state, _, terminated, truncated, _ = game.step(np.asarray(action, dtype=np.float32))
                 over = terminated or truncated
         asked, same = _ask_repeatedly(agent, np.random.default_rng(20261217))
         moves += [float(a[0]) for _, a in asked]
@@ -211,16 +156,16 @@ class SwingAgent(Task):
     name = "mountaincar.SwingAgent"
 
     def run(self, student):
-        agent = _Agent(self, student, DISCRETE_ID, _discrete_problem)
+        agent = _agent(self, student, DISCRETE_ID, MOUNTAIN_CAR_ACTIONS)
         seeds = [int(s) for s in self.params.get("seeds", range(10))]
         if not seeds:
             raise Fail("This check needs at least one seed.")
-        game = _Game()
+        game = mountain_car()
         steps, missed = [], []
         for seed in seeds:
-            state, over, furthest, reached = game.reset(seed), False, -1.2, False
+            state, over, furthest, reached = game.reset(seed=seed)[0], False, -1.2, False
             while not over:
-                state, _, reached, truncated = game.step(agent.act(state))
+                state, _, reached, truncated, _ = game.step(agent.act(state))
                 furthest = max(furthest, float(state[0]))
                 over = reached or truncated
             if reached:

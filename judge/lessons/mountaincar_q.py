@@ -11,8 +11,9 @@ import math
 import numpy as np
 
 from helpers.checks.mountaincar_q import NEEDED, PART_SETTINGS
-from judge.toolkit import Fail, Handle, NotDone, StudentError, Task
-from judge.lessons.qlearning import QUpdate, _close, _expected, _not_done, _number
+from judge.agents import Agent, check_greediness, check_seeded
+from judge.qupdate import QUpdateCheck, expected_update
+from judge.toolkit import Fail, NotDone, Task, close, shown
 
 # Mountain Car's observation bounds, as Gymnasium stores them (float32).
 LOW = np.array([-1.2, -0.07], dtype=np.float32).astype(float)
@@ -40,15 +41,6 @@ def _near_edge(observation, boxes: int) -> bool:
         if low < value < high and abs(place - round(place)) < 1e-4:
             return True
     return False
-
-
-def _ask(student, exercise, target, *args, what="Your code", **kwargs):
-    try:
-        return student.call(target, *args, **kwargs)
-    except NotDone:
-        raise _not_done(exercise) from None
-    except StudentError as error:
-        raise Fail(f"{what} crashed with {error.kind}: {error.message}") from None
 
 
 # --------------------------------------------------------------------------------------------
@@ -92,8 +84,7 @@ class StateOf(Task):
         answers = []
         for position, velocity, boxes in cases:
             call = f"state_of(np.array([{position}, {velocity}]), {boxes})"
-            got = _ask(student, self.exercise, "state_of", np.array([position, velocity], dtype=np.float32),
-                       boxes, what=call)
+            got = student.call("state_of", np.array([position, velocity], dtype=np.float32), boxes, label=call)
             if isinstance(got, dict) and "sequence" in got:
                 raise Fail(f"{call} gave {got['sequence']}, two numbers. The q-table needs one row number: "
                            "position_box * boxes + velocity_box.")
@@ -102,7 +93,7 @@ class StateOf(Task):
             if type(got) is float and got == int(got):
                 raise Fail(f"{call} gave {got!r}, a decimal number. A row number is a whole number: use int(...).")
             if type(got) is not int:
-                raise Fail(f"{call} gave {_number(got)}, but it should give one whole number: the row of the q-table.")
+                raise Fail(f"{call} gave {shown(got)}, but it should give one whole number: the row of the q-table.")
             answers.append(got)
         wrong = [(case, got) for case, got in zip(cases, answers) if got != row_of(np.float32(case[:2]), case[2])]
         if not wrong:
@@ -147,11 +138,11 @@ def car_update_cases(seed: int, count: int, boxes: int = 10):
         state, next_state = (int(s) for s in rng.choice(rows, size=2, replace=False))
         step = (state, int(rng.integers(2)), next_state, -1.0, bool(rng.random() < 0.3))
         lr, gamma = round(float(rng.uniform(0.05, 0.9)), 2), round(float(rng.uniform(0.8, 1.0)), 2)
-        fixed.append(("a random step", q, step, lr, gamma, _expected(q, step, lr, gamma)))
+        fixed.append(("a random step", q, step, lr, gamma, expected_update(q, step, lr, gamma)))
     return fixed
 
 
-class CarUpdate(QUpdate):
+class CarUpdate(QUpdateCheck):
     """Exercise 3: lesson 7's ``q_update`` on Mountain Car steps (10 x 10 boxes, 2 actions).
 
     Params: ``seed`` and ``cases`` (random steps after the fixed ones).
@@ -169,90 +160,50 @@ class CarUpdate(QUpdate):
 # Exercise 4: the agent's parts
 # --------------------------------------------------------------------------------------------
 
-_UNFINISHED = ("{exercise} isn't done yet: your agent (or a function it uses from Exercises 1 to 3) still says "
-               "`raise NotImplementedError()`. Finish it, run its cell, then run this test again.")
 _PARAMETERS = ("boxes", "actions", "learning_rate", "discount", "epsilon", "epsilon_decay", "epsilon_min", "seed")
+_COLUMN_HINT = ("The table has one column per action in self.actions {actions}: the column of an action is "
+                "self.actions.index(action).")
 
 
-class _Car:
-    """One of the student's agents, seen through ``student``."""
+def new_car(student, settings) -> Agent:
+    """One of the student's Mountain Car agents, asked through the lesson's adapters."""
+    actions = tuple(settings.get("actions", (0, 1, 2, 3)))
 
-    parameters = _PARAMETERS  # the keyword arguments the agent class must accept
-
-    def __init__(self, student, exercise, settings):
-        self.student, self.exercise, self.boxes = student, exercise, settings.get("boxes")
-        self.actions = list(settings.get("actions", (0, 1, 2, 3)))
-        try:
-            self.handle = student.call("agent_class", **settings)
-        except NotDone:
-            raise Fail(_UNFINISHED.format(exercise=exercise)) from None
-        except StudentError as error:
-            if error.kind == "TypeError" and ("argument" in error.message or "positional" in error.message):
-                raise Fail(f"Your agent class must accept the keyword arguments {', '.join(self.parameters)}: keep "
-                           f"the __init__ line as the exercise gives it. ({error.message})") from None
-            raise Fail(f"Making your agent crashed with {error.kind}: {error.message}") from None
-        if not isinstance(self.handle, Handle):
-            raise Fail("Give the class itself, e.g. check_car_agent(MountainCarAgent) without brackets.")
-
-    def _do(self, what, function, *args):
-        try:
-            return function(*args)
-        except NotDone:
-            raise Fail(_UNFINISHED.format(exercise=self.exercise)) from None
-        except StudentError as error:
-            raise Fail(f"{what} crashed with {error.kind}: {error.message}") from None
-
-    def get(self, name):
-        return self._do(f"Reading agent.{name}", self.student.get_attr, self.handle, name)
-
-    def set(self, name, value):
-        self._do(f"Setting agent.{name}", self.student.set_attr, self.handle, name, value)
-
-    def table(self) -> np.ndarray:
-        rows, columns = self.boxes * self.boxes, len(self.actions)
-        seen = self._do("Reading agent.q", self.student.call, "table", self.handle)
-        make = "np.zeros((boxes * boxes, len(actions)))"
-        if seen is None:
-            raise Fail(f"Your agent has no q-table: make it in __init__ as self.q = {make}.")
-        shape = seen.get("shape")
-        if seen.get("rows") is None or shape != [rows, columns]:
-            what = f"has shape {tuple(shape)}" if shape else f"is a {seen.get('type')}, not a numpy table"
-            hint = (" One row per box: the boxes are numbered with state_of, so the table is not "
-                    "boxes x boxes x actions." if shape and len(shape) == 3 else "")
-            raise Fail(f"With boxes={self.boxes} and actions={tuple(self.actions)}, agent.q {what}, but it needs "
-                       f"{rows} rows (one per box, {self.boxes} x {self.boxes}) and {columns} columns (one per "
-                       f"action it uses): {make}.{hint}")
-        return np.array(seen["rows"], dtype=float)
-
-    def action(self, observation) -> int:
-        got = self._do("get_action", self.student.call, "act", self.handle, np.float32(observation))
-        if type(got) is not int or got not in self.actions:
-            column = (f" That is a column of the table: return the action itself, self.actions[column]."
-                      if type(got) is int and 0 <= got < len(self.actions) else "")
-            raise Fail(f"get_action returned {_number(got)}, but this agent's actions are {tuple(self.actions)} "
+    def check(got, observation):
+        if type(got) is not int or got not in actions:
+            column = (" That is a column of the table: return the action itself, self.actions[column]."
+                      if type(got) is int and 0 <= got < len(actions) else "")
+            raise Fail(f"get_action returned {shown(got)}, but this agent's actions are {actions} "
                        f"(0 push left, 2 push right).{column}" + (" Did you forget to `return` it?" if got is None else ""))
         return got
 
-    def train(self, step):
-        state, action, next_state, reward, terminated = step
-        try:
-            self.student.call("train", self.handle, [np.float32(state), action, np.float32(next_state), reward,
-                                                     terminated])
-        except NotDone:
-            raise Fail(_UNFINISHED.format(exercise=self.exercise)) from None
-        except StudentError as error:
-            hint = self.index_error_hint() if error.kind == "IndexError" else ""
-            raise Fail(f"train(experience) crashed with {error.kind}: {error.message}.{hint}") from None
+    return Agent.made_with_settings(student, settings, parameters=_PARAMETERS, callable_hint=False,
+                                    example="check_car_agent(MountainCarAgent)", check=check, via="act")
 
-    def index_error_hint(self) -> str:
-        return (f" The table has one column per action in self.actions {tuple(self.actions)}: the column of "
-                "an action is self.actions.index(action).")
 
-    def epsilon(self) -> float:
-        value = self.get("epsilon")
-        if type(value) not in (int, float):
-            raise Fail(f"agent.epsilon is {_number(value)}, but it should be a number (the chance of a random move).")
-        return float(value)
+def _car_table(agent: Agent, boxes: int, actions) -> np.ndarray:
+    rows, columns = boxes * boxes, len(actions)
+    seen = agent.adapter("table", label="Reading agent.q")
+    make = "np.zeros((boxes * boxes, len(actions)))"
+    if seen is None:
+        raise Fail(f"Your agent has no q-table: make it in __init__ as self.q = {make}.")
+    shape = seen.get("shape")
+    if seen.get("rows") is None or shape != [rows, columns]:
+        what = f"has shape {tuple(shape)}" if shape else f"is a {seen.get('type')}, not a numpy table"
+        hint = (" One row per box: the boxes are numbered with state_of, so the table is not "
+                "boxes x boxes x actions." if shape and len(shape) == 3 else "")
+        raise Fail(f"With boxes={boxes} and actions={tuple(actions)}, agent.q {what}, but it needs "
+                   f"{rows} rows (one per box, {boxes} x {boxes}) and {columns} columns (one per "
+                   f"action it uses): {make}.{hint}")
+    return np.array(seen["rows"], dtype=float)
+
+
+EXPLORES = ("With epsilon 1 your agent always chose the same action: it never explores. get_action should use "
+            "self.epsilon with your epsilon_greedy.")
+SAME_SEED = ("Two agents made with the same seed chose different moves. Make the agent's random generator from its "
+             "seed (self.rng = np.random.default_rng(seed)) and give it to epsilon_greedy.")
+SEED_IGNORED = ("Agents made with seeds 3 and 4 chose exactly the same moves: your agent ignores its seed. Make its "
+                "random generator with np.random.default_rng(seed).")
 
 
 class CarAgent(Task):
@@ -262,21 +213,28 @@ class CarAgent(Task):
     """
 
     name = "mountaincar_q.CarAgent"
+    not_done = ("{exercise} isn't done yet: your agent (or a function it uses from Exercises 1 to 3) still says "
+                "`raise NotImplementedError()`. Finish it, run its cell, then run this test again.")
 
     def run(self, student):
-        ex = self.exercise
         rng = np.random.default_rng(int(self.params.get("seed", 0)))
         boxes = 7  # not the lesson's number, so a table or a row made with a fixed number shows
 
+        actions = PART_SETTINGS["actions"]
+        column_hint = {"IndexError": _COLUMN_HINT.format(actions=tuple(actions))}
+
         def new(seed=0):
-            return _Car(student, ex, {"boxes": boxes, **PART_SETTINGS, "seed": seed})
+            return new_car(student, {"boxes": boxes, **PART_SETTINGS, "seed": seed})
+
+        def train(step):
+            agent.train_on_observations(step, hint=column_hint)
 
         agent = new()
-        if np.any(agent.table() != 0):
+        if np.any(_car_table(agent, boxes, actions) != 0):
             raise Fail("A new agent's q-table should be all zeros (it knows nothing yet), but it isn't.")
-        if not _close(agent.epsilon(), PART_SETTINGS["epsilon"]):
+        if not close(agent.epsilon(), PART_SETTINGS["epsilon"]):
             raise Fail(f"MountainCarAgent(epsilon={PART_SETTINGS['epsilon']}, ...) should start with agent.epsilon "
-                       f"= {PART_SETTINGS['epsilon']}, but it is {_number(agent.epsilon())}. Store it: "
+                       f"= {PART_SETTINGS['epsilon']}, but it is {shown(agent.epsilon())}. Store it: "
                        "self.epsilon = epsilon.")
 
         # train: one step changes exactly the row of the box the car was in, and the action's column
@@ -291,13 +249,13 @@ class CarAgent(Task):
                     return obs
 
         before, after = observation(), observation()
-        agent.train((before, 2, after, -1.0, False))
-        q = agent.table()
+        train((before, 2, after, -1.0, False))
+        q = _car_table(agent, boxes, actions)
         lr = PART_SETTINGS["learning_rate"]
         changed = [tuple(int(i) for i in cell) for cell in np.argwhere(q != 0)]
         p, v = boxes_of(before, boxes)
         right = (p * boxes + v, 1)  # action 2 (push right) is the second of the agent's actions (0, 2)
-        shown = f"[{before[0]:.3f}, {before[1]:.4f}]"
+        start = f"[{before[0]:.3f}, {before[1]:.4f}]"
         if not changed:
             raise Fail("After agent.train(experience) the q-table is still all zeros: train should turn both "
                        "observations into rows with state_of and call q_update(self.q, ...).")
@@ -313,14 +271,14 @@ class CarAgent(Task):
                        "use self.actions.index(action)")
             else:
                 why = "use state_of(observation, self.boxes) to find the row"
-            raise Fail(f"With boxes={boxes}, one step from the observation {shown} (position box {p}, velocity "
+            raise Fail(f"With boxes={boxes}, one step from the observation {start} (position box {p}, velocity "
                        f"box {v}) and action 2 should change q[{right[0]}, 1] only, but your agent changed "
                        f"q[{row}, {column}]: {why}.")
-        if not _close(float(q[right]), -lr):
+        if not close(float(q[right]), -lr):
             raise Fail(f"After one step with reward -1 from a new table (learning_rate={lr}), q[{right[0]}, 1] "
-                       f"should be {-lr}, but it is {_number(float(q[right]))}. train should call q_update with "
+                       f"should be {-lr}, but it is {shown(float(q[right]))}. train should call q_update with "
                        "self.learning_rate and self.discount, and the rows of both observations.")
-        if not _close(agent.epsilon(), PART_SETTINGS["epsilon"]):
+        if not close(agent.epsilon(), PART_SETTINGS["epsilon"]):
             raise Fail("Calling train changed epsilon. Epsilon shrinks once per game, in reduce_greediness.")
 
         # get_action follows the table at epsilon 0
@@ -329,44 +287,22 @@ class CarAgent(Task):
             obs = observation()
             best = int(rng.choice(PART_SETTINGS["actions"]))
             for other in set(PART_SETTINGS["actions"]) - {best}:
-                agent.train((obs, other, obs, -1.0, True))  # the other action now looks worse
-            chose = agent.action(obs)
+                train((obs, other, obs, -1.0, True))  # the other action now looks worse
+            chose = agent.act(obs)
             if chose != best:
                 row = row_of(obs, boxes)
                 raise Fail(f"Your agent learned that action {best} is best in the box of {obs.round(4).tolist()} "
-                           f"(agent.q[{row}] is {agent.table()[row].round(3).tolist()}), yet with epsilon 0 it "
+                           f"(agent.q[{row}] is {_car_table(agent, boxes, actions)[row].round(3).tolist()}), yet with epsilon 0 it "
                            f"chose {chose}. get_action should choose with epsilon_greedy from "
                            "self.q[state_of(observation, self.boxes)], self.epsilon and self.rng.")
         if agent.epsilon() != 0:
             raise Fail("Calling get_action changed epsilon. Epsilon shrinks once per game, in reduce_greediness.")
-        agent.set("epsilon", 1.0)
         obs = observation()
-        if len({agent.action(obs) for _ in range(60)}) <= 1:
-            raise Fail("With epsilon 1 your agent always chose the same action: it never explores. get_action "
-                       "should use self.epsilon with your epsilon_greedy.")
-        if not _close(agent.epsilon(), 1.0):
-            raise Fail("Calling get_action changed epsilon. Epsilon shrinks once per game, in reduce_greediness.")
-
-        # reduce_greediness: once per game, by epsilon_decay
-        agent._do("reduce_greediness()", student.call_method, agent.handle, "reduce_greediness")
-        if not _close(agent.epsilon(), PART_SETTINGS["epsilon_decay"]):
-            raise Fail(f"After one reduce_greediness(), epsilon should go from 1.0 to {PART_SETTINGS['epsilon_decay']}"
-                       f", but it is {_number(agent.epsilon())}. Use decay_epsilon with self.epsilon_decay and "
-                       "self.epsilon_min.")
+        check_greediness(agent, obs, PART_SETTINGS["epsilon_decay"], EXPLORES)
 
         # its own random numbers, from its seed
         obs = observation()
-
-        def moves(seed):
-            twin = new(seed)
-            return [twin.action(obs) for _ in range(40)]
-
-        if moves(3) != moves(3):
-            raise Fail("Two agents made with the same seed chose different moves. Make the agent's random generator "
-                       "from its seed (self.rng = np.random.default_rng(seed)) and give it to epsilon_greedy.")
-        if moves(3) == moves(4):
-            raise Fail("Agents made with seeds 3 and 4 chose exactly the same moves: your agent ignores its seed. "
-                       "Make its random generator with np.random.default_rng(seed).")
+        check_seeded(lambda seed: [new(seed).act(obs) for _ in range(40)], 3, 4, SAME_SEED, SEED_IGNORED)
         return ("Your agent keeps one row per box, learns in the row of the box the car was in, follows its "
                 "table, explores with epsilon and repeats itself with the same seed.")
 
@@ -407,9 +343,9 @@ class TrainedAgent(Task):
         needed = min(int(self.params.get("needed", NEEDED)), len(seeds))
         if not seeds:
             raise Fail("Give at least one seed, for example seeds=range(10).")
-        info = _ask(student, self.exercise, "info", what="Reading your agent")
+        info = student.call("info", label="Reading your agent")
         if info is None:
-            raise Fail(f"{self.exercise} isn't done yet: there is no trained agent (`agent` is None). Finish "
+            raise NotDone(f"{self.exercise} isn't done yet: there is no trained agent (`agent` is None). Finish "
                        "Exercises 1 to 4, run their cells, "
                        "then the training cell above (it makes `agent` and trains it), then this test.")
         if not info.get("is_instance"):
@@ -417,7 +353,7 @@ class TrainedAgent(Task):
                        "Run the training cell again, then this test.")
         boxes, table = info.get("boxes"), info.get("table")
         if type(boxes) is not int or boxes < 1:
-            raise Fail(f"agent.boxes is {_number(boxes)}; store the number of boxes in __init__: self.boxes = boxes.")
+            raise Fail(f"agent.boxes is {shown(boxes)}; store the number of boxes in __init__: self.boxes = boxes.")
         columns = len(info.get("actions") or []) or 2
         if not table or table.get("rows") is None or table.get("shape") != [boxes * boxes, columns]:
             raise Fail(f"agent.q should be a numpy table of {boxes * boxes} rows and {columns} columns; it "
@@ -425,7 +361,7 @@ class TrainedAgent(Task):
         actions = info.get("actions")
         if not isinstance(actions, list) or not actions or any(a not in (0, 1, 2) for a in actions) \
                 or len(set(actions)) != len(actions):
-            raise Fail(f"agent.actions is {_number(actions)}; it should list the actions the agent uses, e.g. (0, 2). "
+            raise Fail(f"agent.actions is {shown(actions)}; it should list the actions the agent uses, e.g. (0, 2). "
                        "Store it in __init__: self.actions = actions.")
         q = np.array(table["rows"], dtype=float)
         if np.all(q == 0):
@@ -439,12 +375,11 @@ class TrainedAgent(Task):
         # The agent itself must make those moves: one question per game, all its positions at once.
         moves = off = 0
         for seed, (_, _, seen) in results.items():
-            chosen = _ask(student, self.exercise, "act_many", np.asarray(seen, dtype=np.float32),
-                          what="Your agent's get_action")
+            chosen = student.call("act_many", np.asarray(seen, dtype=np.float32), label="Your agent's get_action")
             if not isinstance(chosen, list) or len(chosen) != len(seen) or any(a not in actions for a in chosen):
-                shown = next((a for a in chosen if a not in actions), chosen) if isinstance(chosen, list) else chosen
-                raise Fail(f"get_action returned {_number(shown)}, but your agent's actions are {tuple(actions)}."
-                           + (" Did you forget to `return` it?" if shown is None else ""))
+                bad = next((a for a in chosen if a not in actions), chosen) if isinstance(chosen, list) else chosen
+                raise Fail(f"get_action returned {shown(bad)}, but your agent's actions are {tuple(actions)}."
+                           + (" Did you forget to `return` it?" if bad is None else ""))
             for observation, action in zip(seen, chosen):
                 if not _near_edge(observation, boxes):
                     row = q[row_of(observation, boxes)]

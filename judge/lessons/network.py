@@ -12,11 +12,8 @@ import math
 
 import numpy as np
 
-from judge.toolkit import Fail, NotDone, StudentError, Task
-from judge.lessons.cartpole import _action_problem, _checked, play_side_by_side
-
-SOLVED = 475
-BETTER_THAN_LEANING = 150
+from judge.games import BETTER_THAN_LEANING, CARTPOLE_ACTIONS, SOLVED, play_side_by_side
+from judge.toolkit import Fail, Task
 SHAPES = {"hidden": (8, 4), "output": (8,)}
 STATE_LIMITS = np.array([2.0, 1.5, 0.2, 2.0])  # typical sizes of CartPole's four numbers
 
@@ -75,20 +72,18 @@ def _plain(weights):
     return {name: value.tolist() for name, value in weights.items()}
 
 
-def _ask(student, exercise, target, *args, what: str):
-    try:
-        return student.call(target, *args, label=what)
-    except NotDone:
-        raise Fail(f"{exercise} isn't done yet: its cell still says `raise NotImplementedError()`. "
-                   "Replace that line with your code, run the cell, then run this test again.") from None
-    except StudentError as error:
-        hint = ""
-        if "shape" in error.message or "mismatch" in error.message or "aligned" in error.message:
-            hint = (' Check the shapes: weights["hidden"] is 8 x 4 and the state has 4 numbers, so '
-                    'weights["hidden"] @ state gives 8 numbers; weights["output"] has 8.')
-        if error.kind == "KeyError":
-            hint = ' The weights are a dict with the keys "hidden" and "output".'
-        raise Fail(f"{what} crashed with {error.kind}: {error.message}.{hint}") from None
+def _shapes_hint(error) -> str:
+    """What a crash in the network's arithmetic usually means."""
+    if error.kind == "KeyError":
+        return 'The weights are a dict with the keys "hidden" and "output".'
+    if "shape" in error.message or "mismatch" in error.message or "aligned" in error.message:
+        return ('Check the shapes: weights["hidden"] is 8 x 4 and the state has 4 numbers, so '
+                'weights["hidden"] @ state gives 8 numbers; weights["output"] has 8.')
+    return ""
+
+
+class _NetworkTask(Task):
+    crash_hint = staticmethod(_shapes_hint)
 
 
 def _describe(returned) -> str:
@@ -125,7 +120,7 @@ def _case_text(weights, state) -> str:
             f"{np.round(weights['hidden'][0], 2).tolist()} (first row)")
 
 
-class Forward(Task):
+class Forward(_NetworkTask):
     """Exercise 1: ``forward(weights, state)`` = sigmoid(output @ tanh(hidden @ state))."""
 
     name = "network.Forward"
@@ -137,8 +132,7 @@ class Forward(Task):
         cases += [(_weights(rng), state) for state in _states(rng, int(self.params.get("cases", 12)))]
         answers = []
         for weights, state in cases:
-            returned = _ask(student, self.exercise, "forward", _plain(weights), state.tolist(),
-                            what="Your forward")
+            returned = student.call("forward", _plain(weights), state.tolist(), label="Your forward")
             got = _number(returned, "Your forward")
             answers.append(got)
             if not math.isfinite(got):
@@ -161,7 +155,7 @@ class Forward(Task):
                    "then sigmoid(weights['output'] @ hidden).")
 
 
-class ChooseAction(Task):
+class ChooseAction(_NetworkTask):
     """Exercise 2: ``choose_action(weights, state)`` is 1 (right) when the chance of right is above 1/2."""
 
     name = "network.ChooseAction"
@@ -176,8 +170,7 @@ class ChooseAction(Task):
                 cases.append((weights, state, chance))
         actions = []
         for weights, state, chance in cases:
-            returned = _ask(student, self.exercise, "choose_action", _plain(weights), state.tolist(),
-                            what="Your choose_action")
+            returned = student.call("choose_action", _plain(weights), state.tolist(), label="Your choose_action")
             value, kind = returned.get("value"), returned.get("kind")
             if kind == "NoneType":
                 raise Fail("Your choose_action gave back None. Did you forget `return`?")
@@ -189,7 +182,7 @@ class ChooseAction(Task):
                            "1 (push right) or 0 (push left): for example int(chance > 0.5), or an if/else.")
             if kind not in ("int", "numpy int"):
                 raise Fail(f"Your choose_action returned {_describe(returned)}, but it should return 0 or 1.")
-            problem = _action_problem(int(value))
+            problem = CARTPOLE_ACTIONS.problem(int(value))
             if problem is not None:
                 raise Fail(f"Your choose_action returned an action CartPole does not accept: {problem}")
             actions.append(int(value))
@@ -231,7 +224,7 @@ STEP_MISTAKES = {
 }
 
 
-class GradientStep(Task):
+class GradientStep(_NetworkTask):
     """Exercise 3: ``gradient_step(weights, gradients, learning_rate)`` returns new weights, w - lr * g."""
 
     name = "network.GradientStep"
@@ -239,8 +232,7 @@ class GradientStep(Task):
     def run(self, student):
         results = []
         for weights, gradients, lr in _step_cases(int(self.params.get("seed", 0)), int(self.params.get("cases", 6))):
-            answer = _ask(student, self.exercise, "gradient_step", _plain(weights), _plain(gradients), lr,
-                          what="Your gradient_step")
+            answer = student.call("gradient_step", _plain(weights), _plain(gradients), lr, label="Your gradient_step")
             after = answer.get("given_after", {})
             changed = [name for name in SHAPES
                        if not np.allclose(np.array(after.get(name), dtype=float), weights[name], rtol=0, atol=1e-12)]
@@ -296,29 +288,36 @@ class GradientStep(Task):
 class _Network:
     """The student's network in their kernel: asked which way to push in each state."""
 
-    def __init__(self, student, exercise):
-        self.student, self.exercise = student, exercise
+    def __init__(self, student):
+        self.student = student
 
     def act(self, state) -> int:
         return self.act_many([(0, state)])[0]
 
     def act_many(self, asked) -> list[int]:
         """The actions for ``[(game number, state), ...]``, asked in one round trip."""
-        try:
-            actions = self.student.call_many([("policy", (np.asarray(state, dtype=np.float32),)) for _, state in asked],
-                                             label="choose_action")
-        except NotDone:
-            raise Fail(f"{self.exercise} isn't done yet: its cell still says `raise NotImplementedError()`. "
-                       "Replace that line with your code, run the cell, then run this test again.") from None
-        return [_checked(action, "Your network") for action in actions]
+        actions = self.student.call_many([("policy", (np.asarray(state, dtype=np.float32),)) for _, state in asked],
+                                         label="choose_action")
+        for action in actions:
+            problem = CARTPOLE_ACTIONS.problem(action)
+            if problem is not None:
+                raise Fail(f"Your network chose an action CartPole does not accept: {problem}")
+        return actions
+
+
+def _hidden_weights(student):
+    """The hidden layer's weights as a float array, or None if they are not a table of numbers."""
+    weights = student.call("weights", label="Reading your weights")
+    try:
+        return np.array(weights["hidden"], dtype=float)
+    except (KeyError, TypeError, ValueError, IndexError):
+        return None
 
 
 def _ignored_inputs(student) -> list[str]:
     """The inputs whose weights are all zero: the network cannot see them."""
-    try:
-        weights = student.call("weights")
-        hidden = np.array(weights["hidden"], dtype=float)
-    except Exception:  # no readable weights: the scores say enough
+    hidden = _hidden_weights(student)
+    if hidden is None:  # no readable weights: the scores say enough
         return []
     if hidden.ndim != 2 or hidden.shape[1] != 4:
         return []
@@ -363,9 +362,8 @@ def angular_velocity_probe(act, seed: int) -> tuple[int, int]:
 
 
 def _zero_column(student, column: int) -> bool:
-    try:
-        hidden = np.array(student.call("weights")["hidden"], dtype=float)
-    except Exception:  # no readable weights: the probe says enough
+    hidden = _hidden_weights(student)
+    if hidden is None:  # no readable weights: the probe says enough
         return False
     return hidden.ndim == 2 and hidden.shape[1] == 4 and bool(np.allclose(hidden[:, column], 0.0))
 
@@ -388,7 +386,7 @@ class _Average(Task):
     too_low = praise = ""
 
     def run(self, student):
-        network = _Network(student, self.exercise)
+        network = _Network(student)
         seeds = [int(s) for s in self.params.get("seeds", range(10))]
         if not seeds:
             raise Fail("This check needs at least one seed.")

@@ -9,50 +9,15 @@ agent's last game, the one it is scored on, is played here, out of the agent's r
 
 from __future__ import annotations
 
-import functools
-
-import math
 from collections import Counter
 
 import numpy as np
 
 from helpers.checks.qlearning import AGENT_PARAMETERS, GRADING_GAMES, GRADING_SETTINGS
-from judge.toolkit import Fail, Handle, NotDone, StudentError, Task
+from judge.agents import Agent
+from judge.qupdate import QUpdateCheck, expected_update, which_mistake
+from judge.toolkit import Fail, Task, close, shown
 
-NOT_PLAIN = "__not_plain__"
-
-
-def _close(a, b) -> bool:
-    try:
-        return type(a) in (int, float) and type(b) in (int, float) and math.isclose(a, b, rel_tol=1e-9, abs_tol=1e-9)
-    except (TypeError, ValueError):
-        return False
-
-
-def _number(value) -> str:
-    if type(value) in (int, float):
-        return f"{value:.4g}"
-    if isinstance(value, dict) and NOT_PLAIN in value:
-        return f"a {value[NOT_PLAIN]}"
-    return repr(value)
-
-
-def _not_done(exercise: str) -> Fail:
-    return Fail(f"{exercise} isn't done yet: its cell still says `raise NotImplementedError()`. "
-                "Replace that line with your code, run the cell, then run this test again.")
-
-
-def _ask(student, exercise, target, *args, what: str = "", **kwargs):
-    """``student.call``, with the stub and a crash turned into messages."""
-    try:
-        return student.call(target, *args, **kwargs)
-    except NotDone:
-        raise _not_done(exercise) from None
-    except StudentError as error:
-        raise Fail(f"{what or 'Your code'} crashed with {error.kind}: {error.message}") from None
-
-
-# --------------------------------------------------------------------------------------------
 # Exercise 1: the Q update
 # --------------------------------------------------------------------------------------------
 
@@ -79,182 +44,53 @@ def _q_update_cases(seed: int, cases: int):
         step = (state, int(rng.integers(4)), next_state,
                 float(rng.choice([0.0, 1.0, round(float(rng.uniform(-2, 2)), 2)])), bool(rng.random() < 0.4))
         lr, gamma = round(float(rng.uniform(0.05, 0.9)), 2), round(float(rng.uniform(0.5, 0.99)), 2)
-        fixed.append(("a random case", q, step, lr, gamma, _expected(q, step, lr, gamma)))
+        fixed.append(("a random case", q, step, lr, gamma, expected_update(q, step, lr, gamma)))
     return fixed
 
 
-def _look_ahead(q, step, gamma, of=np.max) -> float:
-    """What the update moves towards; nothing is added after the last step of a game."""
-    state, action, next_state, reward, terminated = step
-    return reward + (0.0 if terminated else gamma * float(of(q[next_state])))
+class QUpdate(QUpdateCheck):
+    """Exercise 1: ``q_update(q, experience, learning_rate, discount)`` on FrozenLake 4x4 (16 squares, 4 moves).
 
-
-def _expected(q, step, lr, gamma) -> float:
-    # A weighted average of the old value and the look-ahead, the weight being the learning rate.
-    return float(np.average([q[step[0], step[1]], _look_ahead(q, step, gamma)], weights=[1 - lr, lr]))
-
-
-def _q_mistakes(q, step, lr, gamma, place: str = "square") -> dict[str, float]:
-    """What the new q[state, action] would be after each usual mistake (each a whole wrong formula).
-
-    ``place`` is what the lesson calls the state a row stands for ("square" on the lake).
-    """
-    state, action, next_state, reward, terminated = step
-    old, best_next = float(q[state, action]), float(np.max(q[next_state]))
-    aim = _look_ahead(q, step, gamma)
-
-    def towards(value):
-        return old + lr * (value - old)
-
-    return {
-        "it forgot the learning rate: it jumped all the way to the target instead of moving a small step "
-        "(multiply the difference by learning_rate)": aim,
-        "it forgot to start from the old value: the new value is Q(s,a) + learning_rate * (...), "
-        "so add the step to q[state, action]": lr * (aim - old),
-        "it moved the wrong way: add learning_rate * (target - Q(s,a)), don't subtract it": old - lr * (aim - old),
-        "it forgot to subtract the old value inside the brackets: the step is "
-        "learning_rate * (target - Q(s,a))": old + lr * aim,
-        "it swapped the learning rate and the discount": old + gamma * (_look_ahead(q, step, lr) - old),
-        "it looked ahead at a terminal step: when terminated is True the game is over, "
-        "so the target is just the reward (nothing is added from the next state)":
-            towards(reward + gamma * best_next),
-        "it never looks ahead: when terminated is False the game goes on, so the target is "
-        f"reward + discount * (best value in the next {place}), even when the time limit cut the game":
-            towards(reward),
-        "it used min instead of max: the agent expects to take its BEST move next, "
-        "so look ahead with np.max(q[next_state])": towards(_look_ahead(q, step, gamma, np.min)),
-        f"it used the average of the next {place}'s values instead of the best one (np.max)":
-            towards(_look_ahead(q, step, gamma, np.mean)),
-        "it forgot the discount: multiply the best next value by discount": towards(_look_ahead(q, step, 1.0)),
-        f"it looked ahead at the same action in the next {place}, q[next_state, action]; "
-        "use the best action there, np.max(q[next_state])":
-            towards(reward + (0.0 if terminated else gamma * float(q[next_state, action]))),
-    }
-
-
-def _which_mistake(results, mistakes_of) -> str | None:
-    """The first mistake whose formula gives exactly the student's answers in every case."""
-    names = list(mistakes_of(*results[0][0]))
-    for index, name in enumerate(names):
-        values = [float(list(mistakes_of(*case).values())[index]) for case, _ in results]
-        if all(_close(got, v) for (_, got), v in zip(results, values)):
-            return name
-    return None
-
-
-def _describe_case(name, q, step, lr, gamma, place: str = "square") -> str:
-    state, action, next_state, reward, terminated = step
-    return (f"In {name}: q[{state}, {action}] was {_number(float(q[state, action]))}, reward={_number(reward)}, "
-            f"terminated={terminated}, the next {place}'s values were {np.round(q[next_state], 4).tolist()}, "
-            f"learning_rate={lr}, discount={gamma}.")
-
-
-def _table(value, shape=(16, 4)):
-    """A plain nested list as a float array of ``shape``, or None."""
-    try:
-        table = np.array(value, dtype=float)
-    except (TypeError, ValueError):
-        return None
-    return table if table.shape == shape else None
-
-
-class QUpdate(Task):
-    """Exercise 1: ``q_update(q, experience, learning_rate, discount)`` changes ``q[state, action]`` in place.
-
-    Params: ``seed`` and ``cases`` (random cases after the fixed ones), ``exercise``.
+    Params: ``seed`` and ``cases`` (random cases after the fixed ones).
     """
 
     name = "qlearning.QUpdate"
-    shape = (16, 4)  # the q-table of the cases (a lesson on another game gives its own cases)
-
-    place = "square"  # what the lesson calls the state a row of the table stands for
+    shape = (16, 4)
+    place = "square"
 
     def cases(self, seed: int, count: int):
         return _q_update_cases(seed, count)
 
-    def run(self, student):
-        exercise = self.exercise
-        all_cases = self.cases(int(self.params.get("seed", 0)), int(self.params.get("cases", 20)))
-        results, unchanged = [], []
-        for name, q_before, step, lr, gamma, expected in all_cases:
-            state, action = step[0], step[1]
-            answer = _ask(student, exercise, "q_update", q_before.tolist(), list(step), lr, gamma,
-                          what="Your q_update")
-            q = _table(answer.get("table") if isinstance(answer, dict) else None, self.shape)
-            if q is None:
-                raise Fail("Your q_update changed the table it was given into something that is not a "
-                           f"{self.shape[0]} x {self.shape[1]} table of numbers. Only change q[state, action].")
-            case = _describe_case(name, q_before, step, lr, gamma, self.place)
-            changed = np.argwhere(~np.isclose(q, q_before, rtol=0, atol=1e-12))
-            if len(changed) == 0 and not _close(expected, float(q_before[state, action])):
-                unchanged.append((case, answer.get("returned"), expected))
-            others = [tuple(int(i) for i in cell) for cell in changed if tuple(cell) != (state, action)]
-            if others:
-                raise Fail(f"{case} Your q_update also changed q{list(others[0])}, but only q[{state}, {action}] "
-                           f"(the {self.place} and move just played) should change.")
-            results.append(((q_before, step, lr, gamma), float(q[state, action])))
-        should_change = sum(not _close(c[-1], float(c[1][c[2][0], c[2][1]])) for c in all_cases)
-        if unchanged and len(unchanged) == should_change:
-            case, returned, expected = unchanged[0]  # it never writes into the table
-            if _close(returned, expected):
-                hint = ("it worked out the right new value but never stored it: "
-                        "write it into the table with q[state, action] = ... (or +=).")
-            elif isinstance(returned, dict) and returned.get("array_shape") == list(self.shape):
-                hint = ("it returned a new table instead of changing the one it was given. Change q[state, action] "
-                        "directly (no copy), so the agent's own table learns.")
-            else:
-                hint = "the table did not change at all. Change q[state, action] directly, e.g. q[state, action] += ..."
-            raise Fail(f"{case} Your q_update left the table unchanged: {hint}")
-        wrong = [i for i, ((_, got), c) in enumerate(zip(results, all_cases)) if not _close(got, c[-1])]
-        if wrong:
-            (q_before, step, lr, gamma), got = results[wrong[0]]
-            state, action = step[0], step[1]
-            case = _describe_case(all_cases[wrong[0]][0], q_before, step, lr, gamma, self.place)
-            expected = all_cases[wrong[0]][-1]
-            mistake = _which_mistake(results, functools.partial(_q_mistakes, place=self.place))
-            if mistake:
-                raise Fail(f"{case} The new q[{state}, {action}] should be {_number(expected)}, "
-                           f"but your q_update made it {_number(got)}: {mistake}.")
-            raise Fail(f"{case} The new q[{state}, {action}] should be {_number(expected)}, but your q_update "
-                       f"made it {_number(got)}. Compare your code with the formula "
-                       "Q(s,a) + learning_rate * (reward + discount * max Q(s',a') - Q(s,a)).")
-        return (f"q_update is right in all {len(all_cases)} cases, including the last step of a game and a "
-                "time-limit cut.")
-
-
-# --------------------------------------------------------------------------------------------
-# Exercise 2: epsilon-greedy
 # --------------------------------------------------------------------------------------------
 
 class _Chooser:
     """Asks the kernel for ``times`` choices of the student's epsilon_greedy with one generator."""
 
-    def __init__(self, student, exercise):
-        self.student, self.exercise = student, exercise
+    def __init__(self, student):
+        self.student = student
 
     def rng(self, seed: int):
-        return _ask(self.student, self.exercise, "new_rng", int(seed), what="Making a random generator")
+        return self.student.call("new_rng", int(seed), label="Making a random generator")
 
     def picks(self, q_values, epsilon, rng, times=1) -> list[int]:
         q_values = [float(v) for v in q_values]
-        answer = _ask(self.student, self.exercise, "choose", q_values, float(epsilon), rng, int(times),
-                      what="Your epsilon_greedy")
-        shown = np.round(q_values, 3).tolist()
+        answer = self.student.call("choose", q_values, float(epsilon), rng, int(times), label="Your epsilon_greedy")
+        values = np.round(q_values, 3).tolist()
         if answer.get("changed_to") is not None:
             raise Fail(f"epsilon_greedy changed the q-values it was given (from {q_values} to "
                        f"{answer['changed_to']}). It should only look at them and pick an action.")
         picks = []
         for action in answer["actions"]:
             if type(action) is not int:
-                if type(action) is float and any(_close(action, v) for v in q_values):
-                    raise Fail(f"With q-values {shown}, epsilon_greedy returned {action:.3g}, which is a q-value, "
+                if type(action) is float and any(close(action, v) for v in q_values):
+                    raise Fail(f"With q-values {values}, epsilon_greedy returned {action:.3g}, which is a q-value, "
                                "not an action. Return the action's number, its position in the list (np.argmax "
                                "gives the position of the largest value).")
-                raise Fail(f"With q-values {shown}, epsilon_greedy returned {_number(action)}; it should return "
+                raise Fail(f"With q-values {values}, epsilon_greedy returned {shown(action)}; it should return "
                            f"one action: a whole number from 0 to {len(q_values) - 1}."
                            + (" Did you forget to `return` it?" if action is None else ""))
             if not 0 <= action < len(q_values):
-                raise Fail(f"With q-values {shown}, epsilon_greedy returned {action}, but the actions are "
+                raise Fail(f"With q-values {values}, epsilon_greedy returned {action}, but the actions are "
                            f"0 to {len(q_values) - 1}.")
             picks.append(action)
         return picks
@@ -263,15 +99,14 @@ class _Chooser:
 class EpsilonGreedy(Task):
     """Exercise 2: ``epsilon_greedy(q_values, epsilon, rng)`` explores with chance epsilon, else picks the best.
 
-    Params: ``seed`` (the cases and the generators), ``exercise``.
+    Params: ``seed`` (the cases and the generators).
     """
 
     name = "qlearning.EpsilonGreedy"
 
     def run(self, student):
-        exercise = self.exercise
         seed = int(self.params.get("seed", 0))
-        chooser = _Chooser(student, exercise)
+        chooser = _Chooser(student)
         cases = np.random.default_rng(seed)
         rng = chooser.rng(seed + 1)
 
@@ -282,11 +117,11 @@ class EpsilonGreedy(Task):
             picks = chooser.picks(q_values, 0.0, rng, 30)
             if all(p == best for p in picks):
                 continue
-            shown = np.round(q_values, 3).tolist()
+            values = np.round(q_values, 3).tolist()
             if all(p == worst for p in picks):
-                raise Fail(f"With q-values {shown} and epsilon=0, your function chose action {worst}, the WORST "
+                raise Fail(f"With q-values {values} and epsilon=0, your function chose action {worst}, the WORST "
                            f"one. It should choose the best, action {best}: use max (np.argmax), not min.")
-            raise Fail(f"With q-values {shown} and epsilon=0, your function chose {sorted(set(picks))}, but with "
+            raise Fail(f"With q-values {values} and epsilon=0, your function chose {sorted(set(picks))}, but with "
                        f"epsilon=0 it should never explore: always the best action, {best}. Explore only when the "
                        "random number is LESS than epsilon (rng.random() < epsilon).")
 
@@ -380,13 +215,12 @@ def _decay_mistakes(epsilon, decay, floor) -> dict[str, float]:
 class DecayEpsilon(Task):
     """Exercise 3: ``decay_epsilon(epsilon, epsilon_decay, epsilon_min)`` shrinks epsilon down to a floor.
 
-    Params: ``seed`` (random cases after the fixed ones), ``exercise``.
+    Params: ``seed`` (random cases after the fixed ones).
     """
 
     name = "qlearning.DecayEpsilon"
 
     def run(self, student):
-        exercise = self.exercise
         cases = list(_DECAY_CASES)
         rng = np.random.default_rng(int(self.params.get("seed", 0)))
         for _ in range(10):
@@ -396,33 +230,33 @@ class DecayEpsilon(Task):
         results = []
         for (epsilon, decay, floor), _ in cases:
             call = f"decay_epsilon({epsilon}, {decay}, {floor})"
-            got = _ask(student, exercise, "decay_epsilon", epsilon, decay, floor, what=call)
+            got = student.call("decay_epsilon", epsilon, decay, floor, label=call)
             if got is None:
                 raise Fail(f"{call} gave None: your function worked something out but did not `return` it.")
             if type(got) not in (int, float):
-                raise Fail(f"{call} gave {_number(got)}, but it should give one number: the new epsilon.")
+                raise Fail(f"{call} gave {shown(got)}, but it should give one number: the new epsilon.")
             results.append(((epsilon, decay, floor), float(got)))
-        wrong = [(case, got, right) for (case, got), (_, right) in zip(results, cases) if not _close(got, right)]
+        wrong = [(case, got, right) for (case, got), (_, right) in zip(results, cases) if not close(got, right)]
         if wrong:
             (epsilon, decay, floor), got, expected = wrong[0]
             call = f"decay_epsilon({epsilon}, {decay}, {floor})"
-            mistake = _which_mistake(results, _decay_mistakes)
+            mistake = which_mistake(results, _decay_mistakes)
             if mistake:
-                raise Fail(f"{call} should give {_number(expected)}, but gave {_number(got)}: {mistake}.")
-            raise Fail(f"{call} should give {_number(expected)} (epsilon times epsilon_decay, but at least "
-                       f"epsilon_min), but gave {_number(got)}.")
+                raise Fail(f"{call} should give {shown(expected)}, but gave {shown(got)}: {mistake}.")
+            raise Fail(f"{call} should give {shown(expected)} (epsilon times epsilon_decay, but at least "
+                       f"epsilon_min), but gave {shown(got)}.")
         # many games in a row: never below the floor, and it gets there (0.97 reaches 0.02 in 129 games)
         epsilon = 1.0
         for game in range(200):
-            new = _ask(student, exercise, "decay_epsilon", epsilon, 0.97, 0.02, what="decay_epsilon")
+            new = student.call("decay_epsilon", epsilon, 0.97, 0.02, label="decay_epsilon")
             if type(new) not in (int, float):
-                raise Fail(f"After {game + 1} games decay_epsilon gave {_number(new)}, not a number.")
+                raise Fail(f"After {game + 1} games decay_epsilon gave {shown(new)}, not a number.")
             if new < 0.02 - 1e-12:
-                raise Fail(f"After {game + 1} games epsilon fell to {_number(new)}, below the floor epsilon_min=0.02.")
+                raise Fail(f"After {game + 1} games epsilon fell to {shown(new)}, below the floor epsilon_min=0.02.")
             if new > epsilon + 1e-12:
                 raise Fail(f"After {game + 1} games epsilon grew from {epsilon} to {new}.")
             epsilon = float(new)
-        if not _close(epsilon, 0.02):
+        if not close(epsilon, 0.02):
             raise Fail(f"After 200 games with epsilon_decay=0.97 epsilon should rest at the floor 0.02, "
                        f"but it is {epsilon}.")
         return "decay_epsilon shrinks epsilon every game and stops at the floor."
@@ -432,84 +266,41 @@ class DecayEpsilon(Task):
 # Exercise 4: the Q-learning agent
 # --------------------------------------------------------------------------------------------
 
-_UNFINISHED = ("{exercise} isn't done yet: your agent (or one of the functions from Exercises 1 to 3 that it "
-               "uses) still says `raise NotImplementedError()`. Finish it, run its cell, then run this test again.")
+def _square_action(action, state) -> int:
+    if type(action) is not int or not 0 <= action < 4:
+        raise Fail(f"In square {state} your agent's get_action returned {shown(action)}, but an action is a "
+                   "whole number from 0 to 3 (left, down, right, up)."
+                   + (" Did you forget to `return` it?" if action is None else ""))
+    return action
 
 
-class _Agent:
-    """One of the student's agents, in their kernel, seen through ``student``."""
-
-    def __init__(self, student, exercise, settings):
-        self.student, self.exercise = student, exercise
-        try:
-            self.handle = student.call("agent_class", **settings)
-        except NotDone:
-            raise Fail(_UNFINISHED.format(exercise=exercise)) from None
-        except StudentError as error:
-            if error.kind == "TypeError" and "not callable" in error.message:
-                raise Fail("Give the class itself, e.g. check_q_learning_agent(QLearningAgent) without brackets, "
-                           "not an agent made from it.") from None
-            if error.kind == "TypeError" and ("argument" in error.message or "positional" in error.message):
-                raise Fail(f"Your agent class must accept the keyword arguments {', '.join(AGENT_PARAMETERS)}: "
-                           f"keep the __init__ line as the exercise gives it. ({error.message})") from None
-            raise Fail(f"Making your agent crashed with {error.kind}: {error.message}") from None
-        if not isinstance(self.handle, Handle):
-            raise Fail("Give the class itself, e.g. check_q_learning_agent(QLearningAgent) without brackets.")
-
-    def _do(self, what, function, *args):
-        try:
-            return function(*args)
-        except NotDone:
-            raise Fail(_UNFINISHED.format(exercise=self.exercise)) from None
-        except StudentError as error:
-            if error.kind == "AttributeError":
-                raise Fail(f"{what} failed: {error.message}. Keep the whole class as the exercise gives it: "
-                           "__init__ and the three methods get_action, train and reduce_greediness.") from None
-            raise Fail(f"{what} crashed with {error.kind}: {error.message}") from None
-
-    def get(self, name):
-        return self._do(f"Reading agent.{name}", self.student.get_attr, self.handle, name)
-
-    def set(self, name, value):
-        self._do(f"Setting agent.{name}", self.student.set_attr, self.handle, name, value)
-
-    def action(self, state) -> int:
-        action = self._do(f"get_action({state})", self.student.call_method, self.handle, "get_action", state)
-        if type(action) is not int or not 0 <= action < 4:
-            raise Fail(f"In square {state} your agent's get_action returned {_number(action)}, but an action is a "
-                       "whole number from 0 to 3 (left, down, right, up)."
-                       + (" Did you forget to `return` it?" if action is None else ""))
-        return action
-
-    def train(self, step):
-        self._do(f"train(Experience{tuple(step)})", self.student.call, "train", self.handle, list(step))
-
-    def reduce_greediness(self):
-        self._do("reduce_greediness()", self.student.call_method, self.handle, "reduce_greediness")
-
-    def epsilon(self):
-        value = self.get("epsilon")
-        if type(value) not in (int, float):
-            raise Fail(f"agent.epsilon is {_number(value)}, but it should be a number (the chance of a random move).")
-        return float(value)
-
-    def table(self):
-        """The q-table as a 16 x 4 float array: any table whose rows ``q[state]`` hold 4 numbers."""
-        seen = self._do("Reading agent.q", self.student.call, "table", self.handle)
-        if seen is None:
-            raise Fail("Your agent has no q-table: make it in __init__ as self.q = np.zeros((16, 4)).")
-        rows = seen.get("rows")
-        if rows is None or seen.get("length") not in (None, 16) or any(len(r) != 4 for r in rows):
-            shape = seen.get("shape")
-            size = f"has shape {tuple(shape)}" if shape else f"is a {seen.get('type')} that is not 16 rows of 4 numbers"
-            raise Fail(f"agent.q {size}, but FrozenLake 4x4 has 16 squares and 4 moves: "
-                       "make it with np.zeros((16, 4)).")
-        if any(v is None for row in rows for v in row):
-            raise Fail("agent.q holds something that is not a number. Make it with np.zeros((16, 4)).")
-        return np.array(rows, dtype=float)
+def _new_agent(student, settings) -> Agent:
+    return Agent.made_with_settings(student, settings, parameters=AGENT_PARAMETERS,
+                                    example="check_q_learning_agent(QLearningAgent)", check=_square_action,
+                                    state=int, label="get_action({state})")
 
 
-def _play_greedy_game(agent: _Agent, env_seed: int = 0):
+def _train(agent: Agent, step) -> None:
+    agent.adapter("train", list(step), label=f"train(Experience{tuple(step)})")
+
+
+def _q_table(agent: Agent):
+    """The q-table as a 16 x 4 float array: any table whose rows ``q[state]`` hold 4 numbers."""
+    seen = agent.adapter("table", label="Reading agent.q")
+    if seen is None:
+        raise Fail("Your agent has no q-table: make it in __init__ as self.q = np.zeros((16, 4)).")
+    rows = seen.get("rows")
+    if rows is None or seen.get("length") not in (None, 16) or any(len(r) != 4 for r in rows):
+        shape = seen.get("shape")
+        size = f"has shape {tuple(shape)}" if shape else f"is a {seen.get('type')} that is not 16 rows of 4 numbers"
+        raise Fail(f"agent.q {size}, but FrozenLake 4x4 has 16 squares and 4 moves: "
+                   "make it with np.zeros((16, 4)).")
+    if any(v is None for row in rows for v in row):
+        raise Fail("agent.q holds something that is not a number. Make it with np.zeros((16, 4)).")
+    return np.array(rows, dtype=float)
+
+
+def _play_greedy_game(agent: Agent, env_seed: int = 0):
     """One game of FrozenLake, made here, with the agent choosing every move at epsilon 0."""
     import gymnasium as gym
 
@@ -517,7 +308,7 @@ def _play_greedy_game(agent: _Agent, env_seed: int = 0):
     state, _ = env.reset(seed=env_seed)
     total, steps, terminated, truncated = 0.0, 0, False, False
     while not (terminated or truncated):
-        state, reward, terminated, truncated, _ = env.step(agent.action(int(state)))
+        state, reward, terminated, truncated, _ = env.step(agent.act(int(state)))
         total += float(reward)
         steps += 1
     return total, steps, truncated
@@ -532,9 +323,12 @@ class QLearningAgent(Task):
     """
 
     name = "qlearning.QLearningAgent"
+    not_done = ("{exercise} isn't done yet: your agent (or one of the functions from Exercises 1 to 3 that it "
+                "uses) still says `raise NotImplementedError()`. Finish it, run its cell, then run this test again.")
+    crash_hint = {"AttributeError": "Keep the whole class as the exercise gives it: __init__ and the three "
+                                    "methods get_action, train and reduce_greediness."}
 
     def run(self, student):
-        exercise = self.exercise
         seeds = [int(s) for s in self.params.get("seeds", range(3))]
         games = int(self.params.get("games") or GRADING_GAMES)
         if not seeds:
@@ -542,35 +336,35 @@ class QLearningAgent(Task):
         settings = dict(GRADING_SETTINGS)
 
         def new(seed):
-            return _Agent(student, exercise, {**settings, "seed": seed})
+            return _new_agent(student, {**settings, "seed": seed})
 
         agent = new(seeds[0])
-        q = agent.table()
+        q = _q_table(agent)
         if not np.all(q == 0):
             raise Fail("A new agent's q-table should be all zeros (it knows nothing yet), but it isn't.")
         start = agent.epsilon()
-        if not _close(start, settings["epsilon"]):
+        if not close(start, settings["epsilon"]):
             raise Fail(f"QLearningAgent(epsilon={settings['epsilon']}, ...) should start with agent.epsilon = "
-                       f"{settings['epsilon']}, but it is {_number(start)}. Store it: self.epsilon = epsilon.")
+                       f"{settings['epsilon']}, but it is {shown(start)}. Store it: self.epsilon = epsilon.")
 
         # train: one step towards the goal updates exactly one cell, with the agent's own settings
-        agent.train((14, 2, 15, 1.0, True))
-        q = agent.table()
+        _train(agent, (14, 2, 15, 1.0, True))
+        q = _q_table(agent)
         expected = settings["learning_rate"] * 1.0
         if q[14, 2] == 0:
             raise Fail("After train(Experience(14, 2, 15, 1.0, True)), agent.q[14, 2] is still 0: "
                        "train should call q_update(self.q, experience, self.learning_rate, self.discount).")
-        if not _close(float(q[14, 2]), expected):
+        if not close(float(q[14, 2]), expected):
             raise Fail(f"After one step into the goal (reward 1) with learning_rate={settings['learning_rate']}, "
-                       f"agent.q[14, 2] should be {expected}, but it is {_number(float(q[14, 2]))}. Does train use "
+                       f"agent.q[14, 2] should be {expected}, but it is {shown(float(q[14, 2]))}. Does train use "
                        "self.learning_rate and self.discount (the values the agent was made with)?")
-        if not _close(agent.epsilon(), start):
-            raise Fail(f"After one call of train(...), epsilon changed from {start} to {_number(agent.epsilon())}. "
+        if not close(agent.epsilon(), start):
+            raise Fail(f"After one call of train(...), epsilon changed from {start} to {shown(agent.epsilon())}. "
                        "Epsilon shrinks once per game, in reduce_greediness, not after every step.")
 
         # get_action: greedy at epsilon 0, explores at epsilon 1
         agent.set("epsilon", 0.0)
-        action = agent.action(14)
+        action = agent.act(14)
         if action != 2:
             raise Fail(f"With epsilon=0 the agent in square 14, where it learned that 'right' (2) is best, chose "
                        f"{action}. get_action should call epsilon_greedy(self.q[state], self.epsilon, self.rng).")
@@ -578,11 +372,11 @@ class QLearningAgent(Task):
             raise Fail("Calling get_action changed the agent's epsilon. Epsilon shrinks once per game, in "
                        "reduce_greediness, not after every move.")
         agent.set("epsilon", 1.0)
-        actions = {agent.action(14) for _ in range(100)}
+        actions = {agent.act(14) for _ in range(100)}
         if len(actions) <= 1:
             raise Fail(f"With epsilon=1 the agent always chose {actions.pop()}: it never explores. get_action "
                        "should use self.epsilon with your epsilon_greedy.")
-        if not _close(agent.epsilon(), 1.0):
+        if not close(agent.epsilon(), 1.0):
             raise Fail("Calling get_action changed the agent's epsilon. Epsilon shrinks once per game, in "
                        "reduce_greediness, not after every move.")
 
@@ -591,28 +385,28 @@ class QLearningAgent(Task):
             follower = new(seeds[0])
             best = {state: (state + shift) % 4 for state in range(16)}
             for state, move in best.items():
-                follower.train((state, move, state, 1.0, True))
+                _train(follower, (state, move, state, 1.0, True))
             follower.set("epsilon", 0.0)
             for state, move in best.items():
-                chose = follower.action(state)
+                chose = follower.act(state)
                 if chose != move:
                     raise Fail(f"Your agent does not follow its own q-table: it learned that move {move} is best in "
-                               f"square {state} (agent.q[{state}] is {np.round(follower.table()[state], 3).tolist()}), "
+                               f"square {state} (agent.q[{state}] is {np.round(_q_table(follower)[state], 3).tolist()}), "
                                f"yet with epsilon=0 it chose {chose}. get_action should choose with "
                                "epsilon_greedy(self.q[state], self.epsilon, self.rng), not follow a fixed path.")
 
         # reduce_greediness: by epsilon_decay each game
-        agent.reduce_greediness()
-        if not _close(agent.epsilon(), settings["epsilon_decay"]):
+        agent.method("reduce_greediness")
+        if not close(agent.epsilon(), settings["epsilon_decay"]):
             raise Fail(f"After one reduce_greediness(), epsilon should go from 1.0 to {settings['epsilon_decay']} "
-                       f"(times epsilon_decay), but it is {_number(agent.epsilon())}. Use decay_epsilon with "
+                       f"(times epsilon_decay), but it is {shown(agent.epsilon())}. Use decay_epsilon with "
                        "self.epsilon_decay and self.epsilon_min.")
 
         # the seed: the same seed repeats the moves, another seed makes others
         def moves(seed):
             twin = new(seed)
             twin.set("epsilon", 0.5)
-            return [twin.action(0) for _ in range(60)]
+            return [twin.act(0) for _ in range(60)]
 
         if moves(seeds[0]) != moves(seeds[0]):
             raise Fail("Two agents made with the same seed chose different moves. Make the agent's random generator "
@@ -628,14 +422,13 @@ class QLearningAgent(Task):
                            settings["epsilon_min"])
         for seed in seeds:
             agent = new(seed)
-            trained = agent._do(f"Training your agent ({games} games)", student.call, "train_games",
-                                agent.handle, games, seed)
+            trained = agent.adapter("train_games", games, seed, label=f"Training your agent ({games} games)")
             epsilons = trained.get("epsilons") if isinstance(trained, dict) else None
             if not isinstance(epsilons, list) or len(epsilons) != games or any(type(e) not in (int, float)
                                                                                 for e in epsilons):
                 raise Fail("While training, agent.epsilon stopped being a number. Keep it a number: "
                            "self.epsilon = decay_epsilon(...).")
-            off = next((g for g, (got, want) in enumerate(zip(epsilons, floor)) if not _close(got, float(want))), None)
+            off = next((g for g, (got, want) in enumerate(zip(epsilons, floor)) if not close(got, float(want))), None)
             if off is not None:
                 got, want = epsilons[off], float(floor[off])
                 if off == 0 and got < want:
@@ -647,8 +440,8 @@ class QLearningAgent(Task):
                     how = f"it should rest at epsilon_min={settings['epsilon_min']} by then"
                 else:
                     how = "it should be multiplied by epsilon_decay once per game"
-                raise Fail(f"After {off + 1} training games epsilon was {_number(got)}, but it should be "
-                           f"{_number(want)}: {how}.")
+                raise Fail(f"After {off + 1} training games epsilon was {shown(got)}, but it should be "
+                           f"{shown(want)}: {how}.")
             agent.set("epsilon", 0.0)
             total, steps, truncated = _play_greedy_game(agent)
             if total < 1:  # stop at the first failure: a stuck agent trains slowly
