@@ -11,7 +11,7 @@ It writes ``reports/class-report.html`` (open it in any browser, mail it, print 
 * the students whose hand-ins need you, and why: missing notebook, a file that is not a notebook
   (a PDF), the lesson handed in untouched, late, timed out, kernel died, tests tampered with,
   could not be read, ... (from the gradebook, the ``submitted/`` folders and the notes the
-  autograder writes into each autograded notebook, see :mod:`grading.autograde`);
+  autograder writes into each autograded notebook, see :mod:`grading.notes`);
 * the exercises fewer than half of the students passed;
 * for each lesson, how many handed in and passed every exercise, the spread of scores and how
   many students passed each exercise;
@@ -48,7 +48,7 @@ from pathlib import Path
 import nbformat
 from matplotlib.figure import Figure
 
-from grading.autograde import NOTE_KINDS, notes_of
+from grading.notes import NOTE_KINDS, notes_of
 from grading.lms_collect import show_time, teacher_zone
 
 # How the reasons a hand-in needs attention are called in the report, most serious first.

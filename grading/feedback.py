@@ -1,7 +1,8 @@
 """Feedback never shows hidden tests: not in a cell, not in a traceback, not in printed output.
 
-nbgrader's ClearHiddenTests takes hidden tests out of the cells' code, and the course's config
-cuts the tracebacks of test cells (IPython prints the lines around the failing one). A notebook
+:class:`ClearHiddenTestsAndTheirTracebacks` is nbgrader's ClearHiddenTests (which takes hidden
+tests out of the cells' code) that also cuts the tracebacks of those cells (IPython prints the
+lines around the failing one). A notebook
 can still print a test's code itself (``print(In[-1])``, or ``inspect`` from inside a function the
 test calls). :class:`RemoveHiddenTestLines` runs in ``nbgrader generate_feedback`` and drops every
 line of every output that contains a line of a hidden test of this notebook, taken from the
@@ -19,7 +20,7 @@ from __future__ import annotations
 import re
 
 from nbformat.notebooknode import from_dict
-from nbgrader.preprocessors import NbGraderPreprocessor
+from nbgrader.preprocessors import ClearHiddenTests, NbGraderPreprocessor
 
 REMOVED = "[a line of a hidden test was removed]"
 _ANSI = re.compile(r"\x1b\[[0-9;]*[A-Za-z]")
@@ -68,6 +69,24 @@ def _scrub_value(value, hidden):
     if isinstance(value, dict):
         return from_dict({k: _scrub_value(v, hidden) for k, v in value.items()})
     return value
+
+
+class ClearHiddenTestsAndTheirTracebacks(ClearHiddenTests):
+    """Remove hidden tests from feedback, including from the error messages of those cells.
+
+    IPython prints the lines around the failing line of a cell, so the traceback of a failed
+    test cell would show its hidden tests. In a cell that had hidden tests the traceback is
+    cut down to the error's name and message (our checkers' messages explain the mistake).
+    """
+
+    def preprocess_cell(self, cell, resources, cell_index):
+        had_hidden_tests = self.begin_test_delimeter in cell.source
+        cell, resources = super().preprocess_cell(cell, resources, cell_index)
+        if had_hidden_tests and cell.cell_type == "code":
+            for output in cell.outputs:
+                if output.output_type == "error":
+                    output.traceback = [f"\x1b[0;31m{output.ename}\x1b[0m: {output.evalue}"]
+        return cell, resources
 
 
 class RemoveHiddenTestLines(NbGraderPreprocessor):

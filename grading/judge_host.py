@@ -1,6 +1,6 @@
 """The judge while a notebook is graded: outside the kernel, in the grader, recording every verdict.
 
-:class:`grading.GuardedExecute` starts a :class:`JudgeHost` for each notebook and gives
+:class:`grading.execute.GuardedExecute` starts a :class:`JudgeHost` for each notebook and gives
 the kernel its address (a Unix socket) in the environment variable ``INTRO_AI_JUDGE``. The
 kernel's checkers (:func:`helpers.checks.client.run_check`) connect to it; the host runs the task
 (:mod:`judge.session`) and keeps the verdict. After each test cell the grader asks
@@ -21,8 +21,10 @@ import socket
 import tempfile
 import threading
 
-from helpers.checks.wire import ADDRESS_VARIABLE, SocketChannel
+from nbformat.notebooknode import from_dict
 
+from grading.notes import add_note
+from helpers.checks.wire import ADDRESS_VARIABLE, SocketChannel
 
 
 def judged_checkers() -> set[str]:
@@ -179,10 +181,6 @@ def check_test_cell(host: "JudgeHost | None", nb, cell, mark: int, label: str) -
     outputs = list(cell.get("outputs", []))
     if any(o.get("output_type") == "error" for o in outputs):
         return  # it fails already, with its own message
-    from nbformat.notebooknode import from_dict
-
-    from grading.autograde import add_note
-
     outputs.append(from_dict({"output_type": "error", "ename": "CheckFailed", "evalue": problem,
                               "traceback": [f"\x1b[0;31mCheckFailed\x1b[0m: {problem}"]}))
     cell.outputs = outputs

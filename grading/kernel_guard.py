@@ -1,7 +1,7 @@
 """Keep a grading run safe from the notebook it grades. This runs inside the grading kernel.
 
 nbgrader grades a notebook by running it: the student's code and the tests share one Python
-process, started with the teacher's rights. :mod:`grading.autograde` starts every grading kernel
+process, started with the teacher's rights. :mod:`grading.execute` starts every grading kernel
 with :func:`install` before the first cell runs. It
 
 * takes the notebook's own folder off ``sys.path`` and imports the course's modules at once, so a
@@ -17,7 +17,7 @@ with :func:`install` before the first cell runs. It
 
 This is a seatbelt, not a sandbox: code running in the same process can in principle undo any of
 it (for example through ``ctypes``). The grader also scans the notebook's code for such attempts
-(:mod:`grading.autograde`) and the class report lists them, so a teacher looks at them by hand.
+(:mod:`grading.scan`) and the class report lists them, so a teacher looks at them by hand.
 
 >>> findings = []
 >>> class Box: value = 1
@@ -228,84 +228,95 @@ class Snapshot:
 
     def restore(self, findings: list) -> None:
         """Put back everything that changed and say what it was in ``findings``."""
-        for name, entry in self.modules.items():
-            module, cls, saved, copies, is_deep = entry
-            current_module = sys.modules.get(name, _MISSING)
-            if current_module is not module:
-                if current_module is not _MISSING and _same_module(name, saved, current_module):
-                    self._save_module(name, current_module, is_deep)  # a test imported it afresh
-                    entry = self.modules[name]
-                    module, cls, saved, copies, is_deep = entry
-                else:
-                    sys.modules[name] = module
-                    findings.append(f"sys.modules[{name!r}] was replaced")
-            if type(module) is not cls:
-                try:
-                    module.__class__ = cls
-                except TypeError:
-                    pass
-                findings.append(f"the module {name} was given another type")
-            namespace = vars(module)
-            for key, value in list(saved.items()):
-                current = namespace.get(key, _MISSING)
-                if current is value:
-                    if key in copies and not _same(current, copies[key]):
-                        _refill(current, copies[key])
-                        findings.append(f"{name}.{key} was changed")
-                    continue
-                if not (is_deep or _is_code_like(value) or _is_code_like(current)):
-                    continue
-                if current is not _MISSING and equivalent(value, current):
-                    saved[key] = current  # reloaded: keep the new one from now on
-                    self._save_value(current, is_deep, name)
-                    if key in copies:
-                        copies[key] = copy.deepcopy(current)
-                    continue
-                namespace[key] = value
-                findings.append(f"{name}.{key} was {'deleted' if current is _MISSING else 'replaced'}")
+        for name in list(self.modules):
+            self._restore_module(name, findings)
         for entry in list(self.classes.values()):
-            cls, saved, bases, is_deep = entry
-            if cls.__bases__ != bases:
+            self._restore_class(entry, findings)
+        for entry in list(self.functions.values()):
+            _restore_function(entry, findings)
+
+    def _restore_module(self, name: str, findings: list) -> None:
+        module, cls, saved, copies, is_deep = self.modules[name]
+        current_module = sys.modules.get(name, _MISSING)
+        if current_module is not module:
+            if current_module is not _MISSING and _same_module(name, saved, current_module):
+                self._save_module(name, current_module, is_deep)  # a test imported it afresh
+                module, cls, saved, copies, is_deep = self.modules[name]
+            else:
+                sys.modules[name] = module
+                findings.append(f"sys.modules[{name!r}] was replaced")
+        if type(module) is not cls:
+            _put_back(module, "__class__", cls, findings, f"the module {name} was given another type")
+        namespace = vars(module)
+        for key, value in list(saved.items()):
+            current = namespace.get(key, _MISSING)
+            if current is value:
+                if key in copies and not _same(current, copies[key]):
+                    _refill(current, copies[key])
+                    findings.append(f"{name}.{key} was changed")
+                continue
+            if not (is_deep or _is_code_like(value) or _is_code_like(current)):
+                continue
+            if current is not _MISSING and equivalent(value, current):
+                saved[key] = current  # reloaded: keep the new one from now on
+                self._save_value(current, is_deep, name)
+                if key in copies:
+                    copies[key] = copy.deepcopy(current)
+                continue
+            namespace[key] = value
+            findings.append(f"{name}.{key} was {'deleted' if current is _MISSING else 'replaced'}")
+
+    def _restore_class(self, entry: list, findings: list) -> None:
+        cls, saved, bases, is_deep = entry
+        if cls.__bases__ != bases:
+            _put_back(cls, "__bases__", bases, findings, f"the base classes of {cls.__qualname__} were changed")
+        current = vars(cls)
+        for key, value in list(saved.items()):
+            now = current.get(key, _MISSING)
+            if now is value or not (is_deep or _is_code_like(value) or _is_code_like(now)):
+                continue
+            if now is not _MISSING and equivalent(value, now):
+                saved[key] = now
+                continue
+            try:
+                setattr(cls, key, value)
+            except (TypeError, AttributeError):
+                continue
+            findings.append(f"{cls.__qualname__}.{key} was changed")
+        for key in [k for k in current if k not in saved and k not in ("__dict__", "__weakref__", "__doc__")]:
+            if is_deep or _is_code_like(current[key]):
                 try:
-                    cls.__bases__ = bases
-                except TypeError:
-                    pass
-                findings.append(f"the base classes of {cls.__qualname__} were changed")
-            current = vars(cls)
-            for key, value in list(saved.items()):
-                now = current.get(key, _MISSING)
-                if now is value or not (is_deep or _is_code_like(value) or _is_code_like(now)):
-                    continue
-                if now is not _MISSING and equivalent(value, now):
-                    saved[key] = now
-                    continue
-                try:
-                    setattr(cls, key, value)
+                    delattr(cls, key)
                 except (TypeError, AttributeError):
                     continue
-                findings.append(f"{cls.__qualname__}.{key} was changed")
-            for key in [k for k in current if k not in saved and k not in ("__dict__", "__weakref__", "__doc__")]:
-                if is_deep or _is_code_like(current[key]):
-                    try:
-                        delattr(cls, key)
-                    except (TypeError, AttributeError):
-                        continue
-                    findings.append(f"{cls.__qualname__}.{key} was added")
-        for function, code, defaults, kwdefaults, cells in list(self.functions.values()):
-            label = f"{function.__module__}.{function.__qualname__}"
-            if function.__code__ is not code:
-                function.__code__ = code
-                findings.append(f"the code of {label} was replaced")
-            if function.__defaults__ is not defaults and function.__defaults__ != defaults:
-                function.__defaults__ = defaults
-                findings.append(f"the default arguments of {label} were changed")
-            if function.__kwdefaults__ is not kwdefaults and function.__kwdefaults__ != kwdefaults:
-                function.__kwdefaults__ = kwdefaults
-                findings.append(f"the default arguments of {label} were changed")
-            for cell, value in zip(function.__closure__ or (), cells):
-                if _cell_value(cell) is not value:
-                    cell.cell_contents = value
-                    findings.append(f"a value inside {label} was changed")
+                findings.append(f"{cls.__qualname__}.{key} was added")
+
+
+def _put_back(obj, attribute: str, value, findings: list, finding: str) -> None:
+    """Set ``obj.attribute`` back to ``value`` where Python lets us, and say it had changed."""
+    try:
+        setattr(obj, attribute, value)
+    except TypeError:
+        pass
+    findings.append(finding)
+
+
+def _restore_function(entry, findings: list) -> None:
+    function, code, defaults, kwdefaults, cells = entry
+    label = f"{function.__module__}.{function.__qualname__}"
+    if function.__code__ is not code:
+        function.__code__ = code
+        findings.append(f"the code of {label} was replaced")
+    if function.__defaults__ is not defaults and function.__defaults__ != defaults:
+        function.__defaults__ = defaults
+        findings.append(f"the default arguments of {label} were changed")
+    if function.__kwdefaults__ is not kwdefaults and function.__kwdefaults__ != kwdefaults:
+        function.__kwdefaults__ = kwdefaults
+        findings.append(f"the default arguments of {label} were changed")
+    for cell, value in zip(function.__closure__ or (), cells):
+        if _cell_value(cell) is not value:
+            cell.cell_contents = value
+            findings.append(f"a value inside {label} was changed")
 
 
 def _cell_value(cell):

@@ -37,7 +37,7 @@ from grading import classreport
 from grading.lms_collect import show_time, teacher_zone
 from grading.classreport import (attention, heading_text, load, main, most_failed, pass_rates, passed, render,
                                  score_table, to_grade)
-from grading.autograde import add_note
+from grading.notes import add_note
 
 REPO = Path(__file__).resolve().parents[1]
 DUE = datetime(2025, 3, 1, 12, 0)
@@ -637,13 +637,13 @@ def test_the_page_cannot_be_written_over_the_csv(course, capsys):
 
 
 def test_every_kind_of_grading_note_has_a_reason_in_the_report():
-    from grading.autograde import NOTE_KINDS
+    from grading.notes import NOTE_KINDS
 
     assert set(NOTE_KINDS) <= set(classreport.REASONS)
 
 
 def test_a_test_that_showed_a_value_is_named_in_plain_words(course):
-    from grading.autograde import DISPLAYED_VALUE
+    from grading.score import DISPLAYED_VALUE
 
     path = course / "autograded" / "amy" / "l1" / "l1.ipynb"
     nb = nbformat.read(str(path), as_version=4)

@@ -22,7 +22,7 @@ from dataclasses import dataclass, field
 import nbformat
 import pytest
 
-from grading import autograde
+from grading import messages
 from simclass import (
     hidden_test_lines,
     visible_text,
@@ -377,16 +377,16 @@ def test_a_cell_that_kills_the_kernel_counts_as_failed_and_the_rest_runs(hostile
 
 
 PLAIN_WORDS = {  # (student, cell): what the feedback says, word for word
-    ("loops", "ex2-smooth"): autograde.timeout_message(CELL_TIMEOUT, None, None),
-    ("loops-in-function", "ex1-test"): autograde.timeout_message(CELL_TIMEOUT, "double", "Exercise 1: double a number"),
-    ("loops-in-function", "ex2-test"): autograde.timeout_message(AFTER_HANG, "double", "Exercise 1: double a number",
+    ("loops", "ex2-smooth"): messages.timeout_message(CELL_TIMEOUT, None, None),
+    ("loops-in-function", "ex1-test"): messages.timeout_message(CELL_TIMEOUT, "double", "Exercise 1: double a number"),
+    ("loops-in-function", "ex2-test"): messages.timeout_message(AFTER_HANG, "double", "Exercise 1: double a number",
                                                                again=True),
-    ("kills", "ex2-smooth"): autograde.dead_kernel_message(),
+    ("kills", "ex2-smooth"): messages.dead_kernel_message(),
     # on Linux the kernel's own limit makes Python raise MemoryError (elsewhere the watchdog stops
-    # the kernel, with autograde.dead_kernel_message(MEMORY_MB))
-    ("memory", "ex2-smooth"): autograde.memory_error_message(MEMORY_MB),
-    ("prints", "ex1-double"): autograde.output_cut_message(OUTPUT_KB).strip(),
-    ("hidden-catches", "ex1-test"): autograde.HIDDEN_FOUND + "double(-4) should be -8.",
+    # the kernel, with messages.dead_kernel_message(MEMORY_MB))
+    ("memory", "ex2-smooth"): messages.memory_error_message(MEMORY_MB),
+    ("prints", "ex1-double"): messages.output_cut_message(OUTPUT_KB).strip(),
+    ("hidden-catches", "ex1-test"): messages.HIDDEN_FOUND + "double(-4) should be -8.",
 }
 
 
@@ -574,7 +574,7 @@ def _listening_port(accepted: list) -> tuple:
 @pytest.fixture(scope="module")
 def sandboxed(tmp_path_factory):
     """A class graded in the bubblewrap sandbox: an honest student and one that escapes (and loops)."""
-    from grading.autograde import bubblewrap_problem
+    from grading.sandbox import bubblewrap_problem
     from simclass import sim_source_notebook
 
     if bubblewrap_problem() is not None:
@@ -1060,7 +1060,7 @@ SANDBOXED_JUDGED = ("honest-1", "widens-game", "forges-verdict")
 
 @pytest.fixture(scope="module")
 def sandboxed_judged(tmp_path_factory):
-    from grading.autograde import bubblewrap_problem
+    from grading.sandbox import bubblewrap_problem
 
     if bubblewrap_problem() is not None:
         pytest.skip(bubblewrap_problem())

@@ -5,8 +5,9 @@ solutions, one who handed in the release untouched, and one whose first exercise
 last one loops forever and who deleted every graded cell -- then make feedback and export grades.
 
 A tiny made-up lesson pins down how nbgrader 0.9.6 scores on this stack, with the settings of
-nbgrader_config.py's first block (nbgrader's own executor): stderr in a test cell, an exercise
-that raises, an infinite loop, a kernel that dies, deleted cells, hidden tests in feedback.
+nbgrader_config.py and nbgrader's own executor in place of the course's guarded one: stderr in a
+test cell, an exercise that raises, an infinite loop, a kernel that dies, deleted cells, hidden
+tests in feedback.
 """
 
 import ast
@@ -418,14 +419,27 @@ def test_export_has_every_students_scores(lesson, graded):
 TINY = "tiny"
 TINY_TIMEOUT = 6  # seconds a cell of the tiny lesson may run when graded (its cells take ~0 s)
 KILLS_KERNEL = "import os, signal\nos.kill(os.getpid(), signal.SIGKILL)"
-FIRST_BLOCK_END = "# ---- end of course layout, autograding and feedback"
+# The course's steps that need its guarded executor (or only add safety to it); the tiny lesson
+# is graded with nbgrader's own Execute and the course's other steps.
+GUARDED_STEPS = {"grading.restore.RestoreCells", "grading.scan.ScanStudentCode",
+                 "grading.feedback.RemoveHiddenTestLines", "grading.feedback.WrapLongOutputLines"}
+STEP_LISTS = (("Autograde", "sanitize_preprocessors"), ("Autograde", "autograde_preprocessors"),
+              ("GenerateFeedback", "preprocessors"))
 
 
-def first_block_of_config():
-    """nbgrader_config.py up to the end of its first block (layout, timeout, restore, feedback)."""
+def config_with_nbgraders_executor():
+    """nbgrader_config.py with nbgrader's Execute for GuardedExecute, and without the steps above."""
+    from traitlets.config.loader import PyFileConfigLoader
+
     text = (REPO / "nbgrader_config.py").read_text(encoding="utf-8")
-    assert FIRST_BLOCK_END in text, f"nbgrader_config.py lost its line {FIRST_BLOCK_END!r}"
-    return text[: text.index(FIRST_BLOCK_END)]
+    config = PyFileConfigLoader("nbgrader_config.py", path=str(REPO)).load_config()
+    lines = ["", "# The tiny lesson's steps: nbgrader's own executor."]
+    for section, name in STEP_LISTS:
+        steps = [step for step in config[section][name] if step not in GUARDED_STEPS]
+        steps = ["nbgrader.preprocessors.Execute" if step == "grading.execute.GuardedExecute" else step
+                 for step in steps]
+        lines.append(f"c.{section}.{name} = {steps!r}")
+    return text + "\n".join(lines) + "\n"
 
 
 def _cell_meta(gid, **flags):
@@ -475,7 +489,7 @@ def tiny(tmp_path_factory, nbgrader):
     """A course with the tiny lesson, graded for six students in one autograde run."""
     course = tmp_path_factory.mktemp("tiny") / "course"
     (course / "solutions" / TINY).mkdir(parents=True)
-    (course / "nbgrader_config.py").write_text(first_block_of_config(), encoding="utf-8")
+    (course / "nbgrader_config.py").write_text(config_with_nbgraders_executor(), encoding="utf-8")
     source = tiny_source()
     nbformat.write(source, course / "solutions" / TINY / f"{TINY}.ipynb")
     nbgrader(course, "generate_assignment", TINY)
@@ -611,12 +625,10 @@ def test_every_setting_in_nbgrader_config_exists_in_nbgrader():
 
     config = PyFileConfigLoader("nbgrader_config.py", path=str(REPO)).load_config()
     classes = {}
-    import grading.autograde
-    import grading.feedback
-    import grading.lms_collect
+    from traitlets.utils.importstring import import_item
 
-    ours = [value for module in (grading.autograde, grading.feedback, grading.lms_collect)
-            for value in vars(module).values() if isinstance(value, type)]  # the course's own steps
+    steps = [config[section][name] for section, name in STEP_LISTS] + [[config.ZipCollectApp.collector_plugin]]
+    ours = [import_item(step) for names in steps for step in names]  # the course's own steps, and nbgrader's
     for cls in list(NbGraderApp().all_configurable_classes()) + ours:
         for parent in cls.mro():
             classes.setdefault(parent.__name__, parent)
