@@ -86,7 +86,9 @@ def _heuristic_refuses(agent_class):
     if home is not None:
         namespaces.append(vars(home))  # where the pilot was written
     with contextlib.suppress(Exception):
-        namespaces.append(get_ipython().user_ns)  # noqa: F821 (IPython's, when the check runs in a notebook)
+        from IPython import get_ipython  # the notebook's namespace, when the check runs in one
+
+        namespaces.append(get_ipython().user_ns)
     namespaces = list({id(space): space for space in namespaces}.values())  # each dict once (by identity)
     patched = [(space, name) for space in namespaces for name, value in list(space.items()) if value is real]
     for space, name in patched:

@@ -7,12 +7,11 @@ played here too, against the random player, out of the agent's reach.
 
 from __future__ import annotations
 
-import math
-
 import numpy as np
 
-from judge.toolkit import Fail, Handle, NotDone, StudentError, Task
-from helpers.checks.tictactoe_q import AGENT_PARAMETERS, AGENT_SETTINGS, NOT_PLAIN, ROWS
+from helpers.checks.tictactoe_q import AGENT_PARAMETERS, AGENT_SETTINGS, ROWS
+from judge.agents import Agent
+from judge.toolkit import Fail, Task, close, shown
 from helpers.envs.tictactoe import TicTacToeEnv, _SWAP, board_index
 
 # Exercise 4: what a trained agent must reach, moving first, against the random player (perfect
@@ -24,32 +23,6 @@ from helpers.envs.tictactoe import TicTacToeEnv, _SWAP, board_index
 # 3 or 4 of 40 failed, so the lesson trains 8000. An agent that ignores the action mask, one whose
 # table mixes up X and O and one that never trains fail (the same script).
 MIN_WINS, MAX_LOSSES = 0.90, 0.03
-
-
-def _close(a, b) -> bool:
-    return type(a) in (int, float) and type(b) in (int, float) and math.isclose(a, b, rel_tol=1e-9, abs_tol=1e-9)
-
-
-def _shown(value) -> str:
-    if isinstance(value, dict) and NOT_PLAIN in value:
-        return f"a {value[NOT_PLAIN]}"
-    if type(value) is float:
-        return f"{value:.4g}"
-    return repr(value)
-
-
-def _not_done(exercise: str) -> Fail:
-    return Fail(f"{exercise} isn't done yet: its cell still says `raise NotImplementedError()`. "
-                "Replace that line with your code, run the cell, then run this test again.")
-
-
-def _ask(student, exercise, target, *args, what: str = "Your code"):
-    try:
-        return student.call(target, *args)
-    except NotDone:
-        raise _not_done(exercise) from None
-    except StudentError as error:
-        raise Fail(f"{what} crashed with {error.kind}: {error.message}") from None
 
 
 def _picture(board) -> str:
@@ -104,19 +77,18 @@ class BoardKey(Task):
     name = "tictactoe_q.BoardKey"
 
     def run(self, student):
-        exercise = self.exercise
         rng = np.random.default_rng(int(self.params.get("seed", 0)))
         cases = list(_KEY_CASES) + [("a board from a game", _random_board(rng))
                                     for _ in range(int(self.params.get("cases", 20)))]
         answers = []
         for name, board in cases:
-            got = _ask(student, exercise, "board_key", board, what=f"board_key({_picture(board)})")
+            got = student.call("board_key", board, label=f"board_key({_picture(board)})")
             expected = board_index(board)
             if type(got) is not int:
                 if isinstance(got, float) and got == expected:
                     raise Fail(f"board_key({_picture(board)}) gave {got}, a decimal number. A row number is a whole "
                                "number: use int(...) or whole-number maths (no /).")
-                raise Fail(f"board_key({_picture(board)}) ({name}) gave {_shown(got)}, but it should give one whole "
+                raise Fail(f"board_key({_picture(board)}) ({name}) gave {shown(got)}, but it should give one whole "
                            "number from 0 to 19682." + (" Did you forget to `return` it?" if got is None else ""))
             answers.append((board, got))
             if got != expected:
@@ -138,19 +110,18 @@ class LegalActions(Task):
     name = "tictactoe_q.LegalActions"
 
     def run(self, student):
-        exercise = self.exercise
         rng = np.random.default_rng(int(self.params.get("seed", 0)))
         masks = [[1] * 9, [0, 1, 0, 0, 1, 0, 0, 0, 1], [0] * 8 + [1], [1] + [0] * 8, [1, 1, 0, 1, 0, 1, 1, 0, 1]]
         masks += [[int(c == 0) for c in _random_board(rng)] for _ in range(12)]
         for mask in masks:
             expected = [i for i, m in enumerate(mask) if m == 1]
             call = f"legal_actions({mask})"
-            answer = _ask(student, exercise, "legal_actions", mask, what=call)
+            answer = student.call("legal_actions", mask, label=call)
             if answer.get("changed"):
                 raise Fail(f"{call} changed the mask it was given. It should only read it.")
             got = answer.get("actions")
             if not isinstance(got, list):
-                raise Fail(f"{call} gave {_shown(got)}, but it should give a list of square numbers, like {expected}."
+                raise Fail(f"{call} gave {shown(got)}, but it should give a list of square numbers, like {expected}."
                            + (" Did you forget to `return` it?" if got is None else ""))
             if any(type(v) is not int for v in got):
                 raise Fail(f"{call} gave {got}, but every move is a whole number from 0 to 8.")
@@ -174,9 +145,6 @@ class LegalActions(Task):
 # Exercise 3: the agent class
 # --------------------------------------------------------------------------------------------
 
-_UNFINISHED = ("{exercise} isn't done yet: your agent (or board_key or legal_actions, which it uses) still "
-               "says `raise NotImplementedError()`. Finish it, run its cell, then run this test again.")
-
 # A board with X (mine) and O (theirs); seen by the player to move, who holds the 1s.
 _S = [1, 2, 0,
       0, 1, 0,
@@ -190,85 +158,51 @@ def _swap(board) -> list[int]:
     return [int(c) for c in _SWAP[np.array(board)]]
 
 
-class _Agent:
-    """One of the student's agents, in their kernel, seen through ``student``."""
+def _move(got, board) -> int:
+    if type(got) is not int or not 0 <= got <= 8:
+        raise Fail(f"On the board {_picture(board)} your agent's get_action returned {shown(got)}, but a move "
+                   "is a whole number from 0 to 8." + (" Did you forget to `return` it?" if got is None else ""))
+    return got
 
-    def __init__(self, student, exercise, settings):
-        self.student, self.exercise = student, exercise
-        try:
-            self.handle = student.call("agent_class", **settings)
-        except NotDone:
-            raise Fail(_UNFINISHED.format(exercise=exercise)) from None
-        except StudentError as error:
-            if error.kind == "TypeError" and "not callable" in error.message:
-                raise Fail("Give the class itself, e.g. check_agent_class(TicTacToeAgent) without brackets.") from None
-            if error.kind == "TypeError" and ("argument" in error.message or "positional" in error.message):
-                raise Fail(f"Your agent class must accept the keyword arguments {', '.join(AGENT_PARAMETERS)}: "
-                           f"keep the __init__ line as the exercise gives it. ({error.message})") from None
-            raise Fail(f"Making your agent crashed with {error.kind}: {error.message}") from None
-        if not isinstance(self.handle, Handle):
-            raise Fail("Give the class itself, e.g. check_agent_class(TicTacToeAgent) without brackets.")
 
-    def do(self, what, target, *args):
-        try:
-            return self.student.call(target, self.handle, *args)
-        except NotDone:
-            raise Fail(_UNFINISHED.format(exercise=self.exercise)) from None
-        except StudentError as error:
-            raise Fail(f"{what} crashed with {error.kind}: {error.message}") from None
+def _new_agent(student, settings) -> Agent:
+    return Agent.made_with_settings(student, settings, parameters=AGENT_PARAMETERS, check=_move, via="action",
+                                    example="check_agent_class(TicTacToeAgent)", state=list,
+                                    label="get_action({state})")
 
-    def method(self, what, name):
-        try:
-            return self.student.call_method(self.handle, name)
-        except NotDone:
-            raise Fail(_UNFINISHED.format(exercise=self.exercise)) from None
-        except StudentError as error:
-            raise Fail(f"{what} crashed with {error.kind}: {error.message}") from None
 
-    def attr(self, name, value=None):
-        try:
-            if value is None:
-                return self.student.get_attr(self.handle, name)
-            self.student.set_attr(self.handle, name, value)
-        except StudentError as error:
-            raise Fail(f"agent.{name}: {error.kind}: {error.message}. Keep the class as the exercise gives it.") from None
+def _row(agent: Agent, board) -> np.ndarray:
+    return np.array(agent.adapter("row", board_index(board), label="Reading agent.q"), dtype=float)
 
-    def row(self, board) -> np.ndarray:
-        return np.array(self.do("Reading agent.q", "row", board_index(board)), dtype=float)
 
-    def set_row(self, board, values):
-        self.do("Writing agent.q", "set_row", board_index(board), [float(v) for v in values])
-
-    def action(self, board) -> int:
-        got = self.do(f"get_action({_picture(board)})", "action", board)
-        if type(got) is not int or not 0 <= got <= 8:
-            raise Fail(f"On the board {_picture(board)} your agent's get_action returned {_shown(got)}, but a move "
-                       "is a whole number from 0 to 8." + (" Did you forget to `return` it?" if got is None else ""))
-        return got
+def _set_row(agent: Agent, board, values) -> None:
+    agent.adapter("set_row", board_index(board), [float(v) for v in values], label="Writing agent.q")
 
 
 class AgentClass(Task):
     """Exercise 3: the Q-learning agent class for tic-tac-toe, on exact boards and steps. Params: seed."""
 
     name = "tictactoe_q.AgentClass"
+    not_done = ("{exercise} isn't done yet: your agent (or board_key or legal_actions, which it uses) still "
+                "says `raise NotImplementedError()`. Finish it, run its cell, then run this test again.")
+    crash_hint = {"AttributeError": "Keep the class as the exercise gives it."}
 
     def run(self, student):
-        exercise = self.exercise
         seed = int(self.params.get("seed", 0))
         settings = dict(AGENT_SETTINGS)
         lr, gamma = settings["learning_rate"], settings["discount"]
 
         def new(agent_seed=seed, **changes):
-            return _Agent(student, exercise, {**settings, "seed": agent_seed, **changes})
+            return _new_agent(student, {**settings, "seed": agent_seed, **changes})
 
         agent = new()
-        shape = agent.do("Reading agent.q", "table_shape")
+        shape = agent.adapter("table_shape", label="Reading agent.q")
         if shape != [ROWS, 9]:
-            raise Fail(f"agent.q is {_shown(shape) if isinstance(shape, dict) else tuple(shape)}, but it should be a "
+            raise Fail(f"agent.q is {shown(shape) if isinstance(shape, dict) else tuple(shape)}, but it should be a "
                        f"numpy table with one row per board and one column per square: np.zeros((3 ** 9, 9)).")
-        if agent.do("Reading agent.q", "nonzero"):
+        if agent.adapter("nonzero", label="Reading agent.q"):
             raise Fail("A new agent's q-table should be all zeros (it knows nothing yet), but it isn't.")
-        if not _close(agent.attr("epsilon"), settings["epsilon"]):
+        if not close(agent.get("epsilon"), settings["epsilon"]):
             raise Fail("A new agent's epsilon should be the epsilon it was made with: self.epsilon = epsilon.")
 
         # The update, at a step that goes on: it looks ahead at the best LEGAL move of the next board.
@@ -276,16 +210,16 @@ class AgentClass(Task):
         old = round(float(rng.uniform(-3, 3)), 2)
         start = np.zeros(9)
         start[2] = old
-        agent.set_row(_S, start)
+        _set_row(agent, _S, start)
         ahead = np.round(rng.uniform(-5, 5, size=9), 2)
         ahead[[0, 1, 2, 4, 6, 7]] = 40.0  # taken squares: never playable, so never the best move
         legal_next = [3, 5, 8]
-        agent.set_row(_NEXT, ahead)
-        agent.set_row(_swap(_NEXT), [7.0] * 9)  # so that a table keyed from the wrong side changes too
-        agent.do("train(...)", "train", _S, 2, _NEXT, 0.0, False)
+        _set_row(agent, _NEXT, ahead)
+        _set_row(agent, _swap(_NEXT), [7.0] * 9)  # so that a table keyed from the wrong side changes too
+        agent.adapter("train", _S, 2, _NEXT, 0.0, False)
         expected = old + lr * (gamma * float(np.max(ahead[legal_next])) - old)
-        got_row = agent.row(_S)
-        swapped_row = agent.row(_swap(_S))
+        got_row = _row(agent, _S)
+        swapped_row = _row(agent, _swap(_S))
         where = (f"After a step that goes on (board {_picture(_S)}, move 2, reward 0, terminated=False), with "
                  f"q-values {ahead[legal_next].tolist()} for the empty squares 3, 5, 8 of the next board "
                  f"{_picture(_NEXT)} and {old} for the move played, learning_rate={lr}, discount={gamma}")
@@ -293,68 +227,71 @@ class AgentClass(Task):
             raise Fail(f"{where}, your agent changed the row of the board {_picture(_swap(_S))}: it swapped 1 and 2. "
                        "The state already shows the board from your agent's side (1 is its own mark): use "
                        "board_key(state) as it is.")
-        if _close(float(got_row[2]), old + lr * (gamma * 40.0 - old)):
+        if close(float(got_row[2]), old + lr * (gamma * 40.0 - old)):
             raise Fail(f"{where}, q[2] became {got_row[2]:.4g}: it looked ahead at a TAKEN square (value 40). "
                        "Look ahead only at the legal moves of the next board: the largest of "
                        "q[next key][legal_actions(next_state == 0)].")
-        if not _close(float(got_row[2]), expected):
+        if not close(float(got_row[2]), expected):
             hint = ""
-            towards = lambda target: old + lr * (target - old)  # noqa: E731 (an update with this target)
+
+            def towards(target):  # the update with this target
+                return old + lr * (target - old)
+
             own_row = [0.0] * 9
             own_row[2] = old  # the row of the board it moved on, as the check set it
-            if _close(float(got_row[2]), old):
+            if close(float(got_row[2]), old):
                 hint = " It did not change: train should change self.q[board_key(state), action] in place."
-            elif _close(float(got_row[2]), gamma * float(np.max(ahead[legal_next]))):
+            elif close(float(got_row[2]), gamma * float(np.max(ahead[legal_next]))):
                 hint = " It jumped all the way to the target: move only learning_rate of the way."
-            elif _close(float(got_row[2]), towards(float(np.max(ahead[legal_next])))):
+            elif close(float(got_row[2]), towards(float(np.max(ahead[legal_next])))):
                 hint = (" It forgot the discount: the target is reward + discount * (the best value among the "
                         "legal moves of the next board).")
-            elif any(_close(float(got_row[2]), towards(gamma * value)) for value in (max(own_row), 0.0)):
+            elif any(close(float(got_row[2]), towards(gamma * value)) for value in (max(own_row), 0.0)):
                 hint = (" It looked ahead from the wrong board: the next board is next_state, the board when it is "
                         "your agent's turn again (after the opponent's reply), so look ahead in "
                         "self.q[board_key(next_state)].")
             raise Fail(f"{where}, q[2] should become {expected:.4g}, but it is {got_row[2]:.4g}.{hint}")
-        if np.any(np.delete(got_row, 2) != 0) or agent.row(_NEXT).tolist() != ahead.tolist():
+        if np.any(np.delete(got_row, 2) != 0) or _row(agent, _NEXT).tolist() != ahead.tolist():
             raise Fail(f"{where}, your agent changed other numbers too. Only q[board_key(state), action] should change.")
 
         # The last step of a game: nothing to look ahead to.
         end = [1, 2, 1, 0, 1, 2, 2, 0, 0]
         after = [1, 2, 1, 0, 1, 2, 2, 0, 1]
-        agent.set_row(after, [30.0] * 9)
-        agent.do("train(...)", "train", end, 8, after, 20.0, True)
-        got = float(agent.row(end)[8])
-        if _close(got, lr * (20.0 + gamma * 30.0)):
+        _set_row(agent, after, [30.0] * 9)
+        agent.adapter("train", end, 8, after, 20.0, True)
+        got = float(_row(agent, end)[8])
+        if close(got, lr * (20.0 + gamma * 30.0)):
             raise Fail(f"After a winning last move (board {_picture(end)}, move 8, reward 20, terminated=True), q[8] "
                        f"became {got:.4g}: it looked ahead although the game is over. When terminated is True the "
                        "target is just the reward.")
-        if not _close(got, lr * 20.0):
+        if not close(got, lr * 20.0):
             raise Fail(f"After a winning last move (reward 20, terminated=True) from a new row, q[8] should become "
                        f"{lr} × 20 = {lr * 20.0:g}, but it is {got:.4g}.")
 
         # Choosing: greedy among legal moves only, ties at random among them.
-        agent.attr("epsilon", 0.0)
+        agent.set("epsilon", 0.0)
         board = [2, 0, 1, 0, 1, 0, 2, 0, 0]
         legal = [1, 3, 5, 7, 8]
         values = np.round(rng.uniform(-2, 2, size=9), 2)
         best = legal[int(rng.integers(len(legal)))]
         values[best] = 5.0
         values[[0, 2, 4, 6]] = 9.0  # taken squares hold the largest numbers: they must be ignored
-        agent.set_row(board, values)
-        chose = agent.action(board)
+        _set_row(agent, board, values)
+        chose = agent.act(board)
         if chose in (0, 2, 4, 6):
             raise Fail(f"With epsilon=0 on the board {_picture(board)}, your agent chose square {chose}, which is "
                        "taken. Choose only among legal_actions(state == 0): the empty squares.")
         if chose != best:
             swap_hint = ""
-            if agent.row(_swap(board)).any() or chose not in legal:
+            if _row(agent, _swap(board)).any() or chose not in legal:
                 swap_hint = " Does it look up the row of board_key(state)?"
             raise Fail(f"With epsilon=0 on the board {_picture(board)}, where the q-values of the empty squares "
                        f"{legal} are {values[legal].tolist()}, your agent chose {chose}, not the best legal square "
                        f"{best}.{swap_hint}")
         fresh = new()
-        fresh.attr("epsilon", 0.0)
+        fresh.set("epsilon", 0.0)
         board = [1, 2, 0, 0, 1, 0, 2, 0, 0]
-        picks = {fresh.action(board) for _ in range(150)}
+        picks = {fresh.act(board) for _ in range(150)}
         empty = {i for i, c in enumerate(board) if c == 0}
         if not picks <= empty:
             raise Fail(f"On the board {_picture(board)} a new agent chose the taken square(s) {sorted(picks - empty)}. "
@@ -362,8 +299,8 @@ class AgentClass(Task):
         if picks != empty:
             raise Fail(f"A new agent (all q-values 0) with epsilon=0 on the board {_picture(board)} only ever chose "
                        f"{sorted(picks)}: break ties at random among the best legal moves, with self.rng.")
-        fresh.attr("epsilon", 1.0)
-        picks = {fresh.action(board) for _ in range(150)}
+        fresh.set("epsilon", 1.0)
+        picks = {fresh.act(board) for _ in range(150)}
         if not picks <= empty:
             raise Fail(f"With epsilon=1 on the board {_picture(board)} your agent chose the taken square(s) "
                        f"{sorted(picks - empty)}: a random move must be a random LEGAL move.")
@@ -374,19 +311,19 @@ class AgentClass(Task):
         # reduce_greediness and the seed
         want = settings["epsilon"] * settings["epsilon_decay"]
         low = new()
-        low.method("reduce_greediness()", "reduce_greediness")
-        if not _close(low.attr("epsilon"), want):
+        low.method("reduce_greediness")
+        if not close(low.get("epsilon"), want):
             raise Fail(f"After one reduce_greediness(), epsilon should go from {settings['epsilon']} to {want:g}, "
-                       f"but it is {_shown(low.attr('epsilon'))}.")
-        low.attr("epsilon", settings["epsilon_min"] * 1.001)
-        low.method("reduce_greediness()", "reduce_greediness")
-        if not _close(low.attr("epsilon"), settings["epsilon_min"]):
+                       f"but it is {shown(low.get('epsilon'))}.")
+        low.set("epsilon", settings["epsilon_min"] * 1.001)
+        low.method("reduce_greediness")
+        if not close(low.get("epsilon"), settings["epsilon_min"]):
             raise Fail(f"Epsilon went below its floor epsilon_min={settings['epsilon_min']}: "
                        "self.epsilon = max(self.epsilon * self.epsilon_decay, self.epsilon_min).")
 
         def moves(agent_seed):
             twin = new(agent_seed)
-            return [twin.action([0] * 9) for _ in range(40)]
+            return [twin.act([0] * 9) for _ in range(40)]
 
         if moves(seed) != moves(seed):
             raise Fail("Two agents made with the same seed chose different moves: make self.rng = "
@@ -408,7 +345,6 @@ class TrainedAgent(Task):
     name = "tictactoe_q.TrainedAgent"
 
     def run(self, student):
-        exercise = self.exercise
         games = int(self.params.get("games", 300))
         seeds = np.random.default_rng(int(self.params.get("seed", 0))).integers(10 ** 9, size=games)
         env = TicTacToeEnv(opponent="random", first_player="agent")
@@ -417,9 +353,9 @@ class TrainedAgent(Task):
             state, info = env.reset(seed=int(game_seed))
             terminated = False
             while not terminated:
-                move = _ask(student, exercise, "move", [int(c) for c in state], what="Your agent's get_action")
+                move = student.call("move", [int(c) for c in state], label="Your agent's get_action")
                 if type(move) is not int or not 0 <= move <= 8:
-                    raise Fail(f"On the board {_picture(state)} your agent returned {_shown(move)}, but a move is a "
+                    raise Fail(f"On the board {_picture(state)} your agent returned {shown(move)}, but a move is a "
                                "whole number from 0 to 8.")
                 if info["action_mask"][move] == 0:
                     raise Fail(f"On the board {_picture(state)} your agent played square {move}, which is taken "
