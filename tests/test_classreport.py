@@ -33,10 +33,10 @@ from nbformat.v4 import new_code_cell, new_markdown_cell, new_notebook
 from nbgrader.api import Gradebook, MissingEntry
 
 import simclass  # noqa: F401 (puts nbgrader's `alembic` on PATH)
-from grading import classreport
+from grading import classdata, classreport
+from grading.classdata import heading_text, load, passed
+from grading.classreport import attention, main, most_failed, pass_rates, render, score_table, to_grade
 from grading.lms_collect import show_time, teacher_zone
-from grading.classreport import (attention, heading_text, load, main, most_failed, pass_rates, passed, render,
-                                 score_table, to_grade)
 from grading.notes import add_note
 
 REPO = Path(__file__).resolve().parents[1]
@@ -501,9 +501,9 @@ def test_headings_name_exercises_without_their_points():
 
 
 def test_every_graded_cell_of_every_lesson_has_an_exercise_heading(lesson):
-    cells = [classreport._cell(c) for c in nbformat.read(str(REPO / "solutions" / lesson / f"{lesson}.ipynb"),
+    cells = [classdata._cell(c) for c in nbformat.read(str(REPO / "solutions" / lesson / f"{lesson}.ipynb"),
                                                        as_version=4).cells]
-    titles = classreport._titles(cells)
+    titles = classdata._titles(cells)
     graded = [c.grade_id for c in cells if c.graded]
     assert graded and all(titles.get(g, "").startswith("Exercise ") for g in graded), \
         {g: titles.get(g) for g in graded}
@@ -554,7 +554,7 @@ def test_scores_pass_rates_and_what_is_left_to_grade(course):
 
 
 def test_who_needs_attention_and_why(course):
-    rows = {(h.lesson, h.student): [(classreport.REASONS[k], d) for k, d in h.reasons] for h in attention(load(course))}
+    rows = {(h.lesson, h.student): [(classdata.REASONS[k], d) for k, d in h.reasons] for h in attention(load(course))}
     assert rows == ATTENTION
     # the most serious first: nothing handed in, then a file that is not a notebook, ..., late last
     order = [(h.lesson, h.student) for h in attention(load(course))]
@@ -639,7 +639,7 @@ def test_the_page_cannot_be_written_over_the_csv(course, capsys):
 def test_every_kind_of_grading_note_has_a_reason_in_the_report():
     from grading.notes import NOTE_KINDS
 
-    assert set(NOTE_KINDS) <= set(classreport.REASONS)
+    assert set(NOTE_KINDS) <= set(classdata.REASONS)
 
 
 def test_a_test_that_showed_a_value_is_named_in_plain_words(course):
