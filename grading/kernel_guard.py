@@ -459,21 +459,24 @@ class Guard:
             findings.append("sys.path was changed")
         self.snapshot.restore(findings)
         self.hooks.restore(findings)
-        shell = self.shell
-        if shell is not None:
-            if shell.user_ns.get("__builtins__", builtins) is not builtins:
-                shell.user_ns["__builtins__"] = builtins
-                findings.append("the notebook's __builtins__ was replaced")
-            if (shell.custom_exceptions, getattr(shell, "CustomTB", None)) != self.custom:
-                shell.custom_exceptions, shell.CustomTB = self.custom
-                findings.append("a custom exception handler (set_custom_exc) was set")
-            _restore_callables(shell, self.shell_callables, "get_ipython()", findings)
-            kernel = getattr(shell, "kernel", None)
-            if kernel is not None:
-                _restore_callables(kernel, self.kernel_callables, "the kernel", findings)
+        if self.shell is not None:
+            self._restore_shell(self.shell, findings)
         blocked = list(self.blocked)
         self.blocked.clear()
         return json.dumps({"nonce": nonce, "restored": findings, "blocked": blocked})
+
+    def _restore_shell(self, shell, findings: list) -> None:
+        """IPython's shell and kernel as they were: the notebook's builtins, exception handler, methods."""
+        if shell.user_ns.get("__builtins__", builtins) is not builtins:
+            shell.user_ns["__builtins__"] = builtins
+            findings.append("the notebook's __builtins__ was replaced")
+        if (shell.custom_exceptions, getattr(shell, "CustomTB", None)) != self.custom:
+            shell.custom_exceptions, shell.CustomTB = self.custom
+            findings.append("a custom exception handler (set_custom_exc) was set")
+        _restore_callables(shell, self.shell_callables, "get_ipython()", findings)
+        kernel = getattr(shell, "kernel", None)
+        if kernel is not None:
+            _restore_callables(kernel, self.kernel_callables, "the kernel", findings)
 
 
 def _restore_callables(owner, saved, label, findings):
@@ -538,7 +541,7 @@ def _seatbelt(notebook_dir: str, course_root: str | None, readable: list[str], b
     """Add an audit hook that keeps the notebook to its own folder (see the module docstring)."""
     import tempfile
 
-    realpath, join, sep, fspath = os.path.realpath, os.path.join, os.sep, os.fspath
+    realpath, sep, fspath = os.path.realpath, os.sep, os.fspath
     me, my_group = os.getpid(), os.getpgid(0) if hasattr(os, "getpgid") else None
     own = realpath(notebook_dir)
     root = realpath(course_root) if course_root else None
@@ -663,6 +666,44 @@ def _limit_memory(megabytes: int) -> str:
     return f"{megabytes} MB"
 
 
+def _preload(names) -> list[str]:
+    """Import these modules and every module of ``helpers`` now; the names that imported."""
+    import importlib
+    import pkgutil
+
+    preloaded = []
+    for name in names:
+        try:
+            importlib.import_module(name)
+            preloaded.append(name)
+        except Exception:
+            continue
+    helpers_pkg = sys.modules.get("helpers")
+    if helpers_pkg is not None:
+        for info in pkgutil.walk_packages(helpers_pkg.__path__, "helpers."):
+            try:
+                importlib.import_module(info.name)
+            except Exception:
+                continue
+    return preloaded
+
+
+def _readable(settings: dict, helpers_pkg, course_root: str | None) -> list[str]:
+    """The folders the notebook may read besides its own: the release, helpers, Python (never the course)."""
+    readable = list(settings.get("readable") or [])
+    for module in (helpers_pkg,):
+        if module is not None:
+            readable.extend(module.__path__)
+    for p in {sys.prefix, sys.base_prefix, sys.exec_prefix} | set(sys.path):
+        if p and os.path.isdir(p):
+            readable.append(p)
+    if course_root:
+        root = os.path.realpath(course_root)
+        readable = [r for r in readable
+                    if os.path.realpath(r) != root and not root.startswith(os.path.realpath(r) + os.sep)]
+    return readable
+
+
 def install(settings: dict) -> str:
     """Prepare this kernel for grading one notebook; return a short report as JSON.
 
@@ -677,23 +718,8 @@ def install(settings: dict) -> str:
         sys.path[:] = [p for p in sys.path if p not in ("", ".") and os.path.realpath(p) not in (notebook_dir, cwd)]
     sys.dont_write_bytecode = True
 
-    import importlib
-    import pkgutil
-
-    preloaded = []
-    for name in settings.get("preload", PRELOAD):
-        try:
-            importlib.import_module(name)
-            preloaded.append(name)
-        except Exception:
-            continue
+    preloaded = _preload(settings.get("preload", PRELOAD))
     helpers_pkg = sys.modules.get("helpers")
-    if helpers_pkg is not None:
-        for info in pkgutil.walk_packages(helpers_pkg.__path__, "helpers."):
-            try:
-                importlib.import_module(info.name)
-            except Exception:
-                continue
     if "matplotlib.pyplot" in sys.modules:
         # the inline backend registers its callbacks on first use: let it happen now
         try:
@@ -723,19 +749,9 @@ def install(settings: dict) -> str:
     _BUILTINS_DICT["__grading_guard__"] = guard
     _SAVED_BUILTINS["__grading_guard__"] = guard
 
-    readable = list(settings.get("readable") or [])
-    for module in (helpers_pkg,):
-        if module is not None:
-            readable.extend(module.__path__)
-    for p in {sys.prefix, sys.base_prefix, sys.exec_prefix} | set(sys.path):
-        if p and os.path.isdir(p):
-            readable.append(p)
     course_root = settings.get("course_root")
-    if course_root:
-        root = os.path.realpath(course_root)
-        readable = [r for r in readable if os.path.realpath(r) != root and not root.startswith(os.path.realpath(r) + os.sep)]
     if settings.get("seatbelt", True):
-        _seatbelt(notebook_dir, course_root, readable, blocked)
+        _seatbelt(notebook_dir, course_root, _readable(settings, helpers_pkg, course_root), blocked)
     return json.dumps({
         "memory": memory,
         "preloaded": preloaded,
