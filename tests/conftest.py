@@ -13,6 +13,8 @@ from pathlib import Path
 import pytest
 from nbgrader.coursedir import CourseDirectory
 
+from nbmake_solutions import SolutionRun
+
 REPO = Path(__file__).resolve().parent.parent
 SOLUTIONS = REPO / "solutions"
 # What nbgrader skips when it copies a lesson folder (.ipynb_checkpoints, __pycache__, ...).
@@ -38,8 +40,12 @@ def is_slow(item) -> bool:
 
 
 def pytest_collection_modifyitems(config, items):
-    """Marks the browser and book tests slow, so that `pytest -m "not slow"` is the quick tier."""
-    for item in items:
+    """Marks the browser and book tests slow, so that `pytest -m "not slow"` is the quick tier, and
+    gives nbmake's runs of solutions/ the course's checks of what they print (nbmake_solutions.py)."""
+    for index, item in enumerate(items):
+        if getattr(item, "nbmake", False) and SOLUTIONS in item.path.parents:
+            items[index] = item = SolutionRun.from_parent(item.parent, filename=item.filename)
+            item.add_marker(pytest.mark.slow)
         if is_slow(item):
             item.add_marker(pytest.mark.slow)
 

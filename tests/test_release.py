@@ -1,10 +1,8 @@
 """notebooks/ is exactly the release nbgrader makes from solutions/, with nothing secret in it.
 
 Also checks what every lesson needs so that grading works: graded cells with stable ids and
-points, a release that fails only where a student has work to do, and a solution notebook
-whose test cells pass without a word on stderr (every student would see it as a warning, and
-nbgrader without the course's grading step scores such a cell 0) and without showing a value
-(nbgrader reads a number there as the score).
+points, and a release that fails only where a student has work to do. The solution notebooks run
+through nbmake (``pytest --nbmake solutions/``), with the checks of nbmake_solutions.py.
 """
 
 import asyncio
@@ -263,35 +261,29 @@ async def execute(notebook_path, workdir):
 
 @pytest.fixture(scope="module")
 def executed(request, tmp_path_factory):
-    """``executed(lesson, "solutions" | "notebooks")``: that notebook, run (two at a time)."""
-    wanted = set()
-    for item in request.session.items:
-        marker = item.get_closest_marker("runs")
-        params = item.callspec.params if hasattr(item, "callspec") else {}
-        if marker and item.module is request.module and "lesson" in params:
-            wanted.add((params["lesson"], marker.args[0]))
+    """``executed(lesson)``: the lesson's release notebook, run untouched (two at a time)."""
+    wanted = sorted({item.callspec.params["lesson"] for item in request.session.items
+                     if "executed" in getattr(item, "fixturenames", ()) and item.module is request.module})
     root = tmp_path_factory.mktemp("executed")
 
     async def run_all():
         limit = asyncio.Semaphore(2)  # the 2 cores CI has
 
-        async def run(lesson, folder):
+        async def run(lesson):
             async with limit:
-                path = {"solutions": SOLUTIONS, "notebooks": NOTEBOOKS}[folder] / lesson / f"{lesson}.ipynb"
                 try:
-                    return await execute(path, root / folder / lesson)
+                    return await execute(NOTEBOOKS / lesson / f"{lesson}.ipynb", root / lesson)
                 except Exception as error:  # reported by the test of that notebook
                     return error
 
-        keys = sorted(wanted)
-        return dict(zip(keys, await asyncio.gather(*(run(*key) for key in keys))))
+        return dict(zip(wanted, await asyncio.gather(*map(run, wanted))))
 
     results = asyncio.run(run_all())
 
-    def get(lesson, folder):
-        result = results[lesson, folder]
+    def get(lesson):
+        result = results[lesson]
         if isinstance(result, Exception):
-            pytest.fail(f"{folder}/{lesson}/{lesson}.ipynb could not be run: {result!r}")
+            pytest.fail(f"notebooks/{lesson}/{lesson}.ipynb could not be run: {result!r}")
         return result
 
     return get
@@ -302,11 +294,10 @@ def errors(cell):
 
 
 @pytest.mark.slow
-@pytest.mark.runs("notebooks")
 def test_release_fails_only_in_exercises_and_their_tests(lesson, executed):
     """Untouched, only stubs raise NotImplementedError and only test cells fail (a checker's message)."""
     problems = []
-    for cell in executed(lesson, "notebooks").cells:
+    for cell in executed(lesson).cells:
         meta = nbgrader_meta(cell)
         for error in errors(cell):
             if meta.get("solution"):
@@ -323,25 +314,3 @@ def test_release_fails_only_in_exercises_and_their_tests(lesson, executed):
         "only fail their checks, demo cells must not fail (catch an unfinished exercise with "
         "helpers.needs):\n" + "\n".join(problems)
     )
-
-
-@pytest.mark.slow
-@pytest.mark.runs("solutions")
-def test_solution_runs_clean_with_quiet_test_cells(lesson, executed):
-    """No cell fails; no test cell writes to stderr or shows a value (both change its score)."""
-    problems = []
-    for cell in executed(lesson, "solutions").cells:
-        for error in errors(cell):
-            problems.append(f"{describe(cell)} fails: {error.ename}: {error.evalue}")
-        if is_test_cell(cell):
-            for output in cell.outputs:
-                if output.output_type == "stream" and output.name == "stderr":
-                    problems.append(f"{describe(cell)} writes to stderr (students see it as a warning; plain nbgrader scores it 0): "
-                                    f"{output.text[:300]!r}")
-                if output.output_type == "execute_result":
-                    problems.append(
-                        f"{describe(cell)} shows a value on its last line: nbgrader reads a number there as "
-                        "the cell's score (and stops grading a student when it is above the points); end "
-                        "the cell with a check, or put `;` after the last line"
-                    )
-    assert problems == [], f"solutions/{lesson}:\n" + "\n".join(problems)
