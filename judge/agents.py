@@ -184,26 +184,74 @@ class Agent:
 
 # -- what every Q-learning agent is asked -----------------------------------------------------------
 
-def check_greediness(agent: Agent, state, decay: float, explores: str) -> None:
+# The not-done words of an agent that uses the lesson's earlier exercises.
+USES_EARLIER_EXERCISES = ("{exercise} isn't done yet: your agent (or a function it uses from Exercises 1 to 3) "
+                          "still says `raise NotImplementedError()`. Finish it, run its cell, then run this test "
+                          "again.")
+EXPLORES = ("With epsilon 1 your agent always chose the same action: it never explores. get_action should use "
+            "self.epsilon with your epsilon_greedy.")
+SAME_SEED = ("Two agents made with the same seed chose different moves. Make the agent's random generator from its "
+             "seed (self.rng = np.random.default_rng(seed)) and give it to epsilon_greedy.")
+SEED_IGNORED = ("Agents made with seeds {seed} and {other} chose exactly the same moves: your agent ignores its seed. "
+                "Make its random generator with np.random.default_rng(seed).")
+
+
+NOTHING_LEARNED = ("After agent.train(experience) the q-table is still all zeros: train should turn both "
+                   "observations into rows with state_of and call q_update(self.q, ...).")
+GET_ACTION_CHANGED_EPSILON = "Calling get_action changed epsilon. Epsilon shrinks once per game, in reduce_greediness."
+
+
+def check_first_step(agent: Agent, q, cell, lr: float, epsilon: float) -> None:
+    """After one step with reward -1 from a new table, ``q[cell]`` is ``-lr`` and epsilon has not changed."""
+    if not close(float(q[cell]), -lr):
+        raise Fail(f"After one step with reward -1 from a new table (learning_rate={lr}), q[{cell[0]}, {cell[1]}] "
+                   f"should be {-lr}, but it is {shown(float(q[cell]))}. train should call q_update with "
+                   "self.learning_rate and self.discount, and the rows of both observations.")
+    if not close(agent.epsilon(), epsilon):
+        raise Fail("Calling train changed epsilon. Epsilon shrinks once per game, in reduce_greediness.")
+
+
+def first_not_followed(agent: Agent, train, cases, actions):
+    """At epsilon 0, teach the agent each case's best action (after a last step with reward -1 the
+    others look worse) and ask it: the first ``(state, best, chose)`` where it did not follow its
+    table, else None (and get_action must have left epsilon at 0). ``cases`` yields ``(state, best)``."""
+    agent.set("epsilon", 0.0)
+    for state, best in cases:
+        for other in set(actions) - {best}:
+            train((state, other, state, -1.0, True))
+        chose = agent.act(state)
+        if chose != best:
+            return state, best, chose
+    if agent.epsilon() != 0:
+        raise Fail(GET_ACTION_CHANGED_EPSILON)
+    return None
+
+
+def check_greediness(agent: Agent, state, decay: float, explores: str = EXPLORES) -> None:
     """At epsilon 1 the agent explores (``explores``: what to say if it never does), get_action leaves
     epsilon alone, and one reduce_greediness() multiplies it by ``decay``."""
     agent.set("epsilon", 1.0)
     if len({agent.act(state) for _ in range(60)}) <= 1:
         raise Fail(explores)
     if not close(agent.epsilon(), 1.0):
-        raise Fail("Calling get_action changed epsilon. Epsilon shrinks once per game, in reduce_greediness.")
+        raise Fail(GET_ACTION_CHANGED_EPSILON)
     agent.method("reduce_greediness")
     if not close(agent.epsilon(), decay):
         raise Fail(f"After one reduce_greediness(), epsilon should go from 1.0 to {decay}, but it is "
                    f"{shown(agent.epsilon())}. Use decay_epsilon with self.epsilon_decay and self.epsilon_min.")
 
 
-def check_seeded(moves, seed: int, other: int, same: str, ignored: str) -> None:
-    """``moves(seed)`` (the moves of a new agent made with ``seed``) repeat with its seed and change with another."""
+def check_seeded(moves, seed: int, other: int, same: str = SAME_SEED, ignored: str = SEED_IGNORED) -> None:
+    """``moves(seed)`` (the moves of a new agent made with ``seed``) repeat with its seed and change with another.
+
+    ``ignored`` may name the seeds as ``{seed}`` and ``{other}``.
+    """
     if moves(seed) != moves(seed):
         raise Fail(same)
     if moves(seed) == moves(other):
-        raise Fail(ignored)
+        raise Fail(ignored.format(seed=seed, other=other))
 
 
-__all__ = ["Actions", "Agent", "check_greediness", "check_seeded", "float32_state"]
+__all__ = ["EXPLORES", "GET_ACTION_CHANGED_EPSILON", "NOTHING_LEARNED", "SAME_SEED", "SEED_IGNORED",
+           "USES_EARLIER_EXERCISES", "Actions", "Agent", "check_first_step", "check_greediness", "check_seeded",
+           "first_not_followed", "float32_state"]

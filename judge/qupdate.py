@@ -74,6 +74,19 @@ def which_mistake(results, mistakes_of) -> str | None:
     return None
 
 
+def random_cases(rng, count: int, name: str, table, step_of, discounts) -> list[tuple]:
+    """``count`` random cases: a table from ``table(rng)``, two different rows of it, the step
+    ``step_of(rng, state, next_state)``, a learning rate from 0.05 to 0.9 and a discount from ``discounts``."""
+    cases = []
+    for _ in range(count):
+        q = table(rng)
+        state, next_state = (int(s) for s in rng.choice(len(q), size=2, replace=False))
+        step = step_of(rng, state, next_state)
+        lr, gamma = round(float(rng.uniform(0.05, 0.9)), 2), round(float(rng.uniform(*discounts)), 2)
+        cases.append((name, q, step, lr, gamma, expected_update(q, step, lr, gamma)))
+    return cases
+
+
 def describe_case(name, q, step, lr, gamma, place: str = "square") -> str:
     state, action, next_state, reward, terminated = step
     return (f"In {name}: q[{state}, {action}] was {shown(float(q[state, action]))}, reward={shown(reward)}, "
@@ -94,16 +107,14 @@ class QUpdateCheck(Task):
     """``q_update(q, experience, learning_rate, discount)`` changes ``q[state, action]`` in place.
 
     A lesson sets ``shape`` (its q-table), ``place`` (what it calls the state a row stands for) and
-    :meth:`cases`. Params: ``seed`` and ``cases`` (random cases after the fixed ones).
+    ``cases(seed, count)``: (description, q-table, (state, action, next_state, reward, terminated),
+    learning rate, discount, the right new q[state, action]) for each case, ``count`` of them random.
+    Params: ``seed`` and ``cases`` (how many random cases after the fixed ones).
     """
 
     shape = (16, 4)
-    place = "square"
-
-    def cases(self, seed: int, count: int):
-        """(description, q-table, (state, action, next_state, reward, terminated), learning rate, discount,
-        the right new q[state, action]) for each case."""
-        raise NotImplementedError
+    place = "state"
+    cases = None
 
     def run(self, student):
         all_cases = self.cases(int(self.params.get("seed", 0)), int(self.params.get("cases", 20)))

@@ -19,11 +19,14 @@ plainly not started without raising (``agent`` is still None) raises ``NotDone("
 
 >>> from judge.toolkit import StudentError
 >>> error = StudentError("ZeroDivisionError", "division by zero", where="line 3, in f: `1 / 0`", label="f(2)")
->>> crash_message(error)
-'f(2) crashed with ZeroDivisionError: division by zero (line 3, in f: `1 / 0`). Fix that error, run your cell again, then run this test again.'
->>> crash_message(StudentError("TypeError", "takes 1 argument", label="Agent(env)"),
-...               hint={"TypeError": "Its __init__ should take the environment."})
-'Agent(env) crashed with TypeError: takes 1 argument. Its __init__ should take the environment. Fix that error, run your cell again, then run this test again.'
+>>> print(crash_message(error).replace(". ", ".\\n"))
+f(2) crashed with ZeroDivisionError: division by zero (line 3, in f: `1 / 0`).
+Fix that error, run your cell again, then run this test again.
+>>> error = StudentError("TypeError", "takes 1 argument", label="Agent(env)")
+>>> print(crash_message(error, hint={"TypeError": "Its __init__ should take the environment."}).replace(". ", ".\\n"))
+Agent(env) crashed with TypeError: takes 1 argument.
+Its __init__ should take the environment.
+Fix that error, run your cell again, then run this test again.
 """
 
 from __future__ import annotations

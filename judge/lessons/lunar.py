@@ -11,12 +11,12 @@ from __future__ import annotations
 import itertools
 
 import numpy as np
-
 from gymnasium.spaces import Discrete
 
 from helpers.checks.lunar import BETTER_THAN_RANDOM, MAX_ROWS, PART_SETTINGS, POSITIVE, SOLVED, TRAINED_TARGET
-from judge.agents import Actions, Agent, check_greediness, check_seeded
-from judge.qupdate import QUpdateCheck, expected_update
+from judge.agents import (NOTHING_LEARNED, USES_EARLIER_EXERCISES, Actions, Agent,
+                          check_first_step, check_greediness, check_seeded, first_not_followed)
+from judge.qupdate import QUpdateCheck, random_cases
 from judge.toolkit import Fail, NotDone, Task, close, shown
 
 ENV_ID = "LunarLander-v3"
@@ -126,6 +126,12 @@ class Solved(_Tier):
 ROWS = 162  # the lesson's suggested table (2 x 3 x 3 x 3 x 3 boxes); any table works for q_update
 
 
+def _random_step(rng, state, next_state):
+    terminated = bool(rng.random() < 0.35)
+    reward = float(rng.choice([-100.0, 100.0])) if terminated else round(float(rng.uniform(-3, 3)), 2)
+    return state, int(rng.integers(4)), next_state, reward, terminated
+
+
 def lander_update_cases(seed: int, count: int):
     """(description, q-table, step, learning rate, discount, the right new value): fixed, then random."""
     fixed = []
@@ -144,30 +150,17 @@ def lander_update_cases(seed: int, count: int):
     q[100, 0], q[101] = 20.0, [30.0, 25.0, 40.0, 35.0]
     fixed.append(("a landing: the lander came to rest (reward +100, terminated=True)", q,
                   (100, 0, 101, 100.0, True), 0.2, 0.99, 36.0))
-    rng = np.random.default_rng(seed)
-    for _ in range(count):
-        q = rng.uniform(-50, 50, size=(ROWS, 4)).round(2)
-        state, next_state = (int(s) for s in rng.choice(ROWS, size=2, replace=False))
-        terminated = bool(rng.random() < 0.35)
-        reward = float(rng.choice([-100.0, 100.0])) if terminated else round(float(rng.uniform(-3, 3)), 2)
-        step = (state, int(rng.integers(4)), next_state, reward, terminated)
-        lr, gamma = round(float(rng.uniform(0.05, 0.9)), 2), round(float(rng.uniform(0.8, 1.0)), 2)
-        fixed.append(("a random step", q, step, lr, gamma, expected_update(q, step, lr, gamma)))
+    fixed += random_cases(np.random.default_rng(seed), count, "a random step",
+                          lambda rng: rng.uniform(-50, 50, size=(ROWS, 4)).round(2), _random_step, (0.8, 1.0))
     return fixed
 
 
 class LanderUpdate(QUpdateCheck):
-    """Exercise 2: lesson 7's ``q_update`` on Lunar Lander steps (162 rows, 4 actions).
-
-    Params: ``seed`` and ``cases`` (random steps after the fixed ones).
-    """
+    """Exercise 2: lesson 7's ``q_update`` on Lunar Lander steps (162 rows, 4 actions)."""
 
     name = "lunar.LanderUpdate"
-    place = "state"
     shape = (ROWS, 4)
-
-    def cases(self, seed: int, count: int):
-        return lander_update_cases(seed, count)
+    cases = staticmethod(lander_update_cases)
 
 
 # --------------------------------------------------------------------------------------------
@@ -261,14 +254,6 @@ def chosen_problem(chosen) -> str | None:
     return None
 
 
-EXPLORES = ("With epsilon 1 your agent always chose the same action: it never explores. get_action should use "
-            "self.epsilon with your epsilon_greedy.")
-SAME_SEED = ("Two agents made with the same seed chose different moves. Make the agent's random generator from its "
-             "seed (self.rng = np.random.default_rng(seed)) and give it to epsilon_greedy.")
-SEED_IGNORED = ("Agents made with seeds 3 and 4 chose exactly the same moves: your agent ignores its seed. Make its "
-                "random generator with np.random.default_rng(seed).")
-
-
 class LanderAgent(Task):
     """Exercise 3: ``state_of`` on real states, then the agent's table, train, get_action, epsilon and seed.
 
@@ -276,8 +261,7 @@ class LanderAgent(Task):
     """
 
     name = "lunar.LanderAgent"
-    not_done = ("{exercise} isn't done yet: your agent (or a function it uses from Exercises 1 to 3) still says "
-                "`raise NotImplementedError()`. Finish it, run its cell, then run this test again.")
+    not_done = USES_EARLIER_EXERCISES
 
     def _row_of(self, student, state, rows) -> int:
         values = np.round(np.asarray(state, dtype=float), 3).tolist()
@@ -285,9 +269,11 @@ class LanderAgent(Task):
         if row is None:
             raise Fail(f"state_of({values}) gave None: your function worked out a row but did not `return` it.")
         if type(row) is float and row == int(row):
-            raise Fail(f"state_of({values}) gave {row!r}, a decimal number. A row number is a whole number: use int(...).")
+            raise Fail(f"state_of({values}) gave {row!r}, a decimal number. A row number is a whole number: use "
+                       "int(...).")
         if type(row) is not int:
-            raise Fail(f"state_of({values}) gave {shown(row)}, but it should give one whole number: a row of the q-table.")
+            raise Fail(f"state_of({values}) gave {shown(row)}, but it should give one whole number: a row of the "
+                       "q-table.")
         if not 0 <= row < rows:
             raise Fail(f"state_of({values}) gave row {row}, but the agent's table has rows 0 to {rows - 1}. "
                        "Make the table with ROWS rows, the product of your numbers of boxes, and number the boxes "
@@ -371,53 +357,35 @@ class LanderAgent(Task):
         right = (row_of[i], action)
         start = np.round(np.asarray(before, dtype=float), 3).tolist()
         if not changed:
-            raise Fail("After agent.train(experience) the q-table is still all zeros: train should turn both "
-                       "observations into rows with state_of and call q_update(self.q, ...).")
+            raise Fail(NOTHING_LEARNED)
         if changed != [right]:
             row, column = changed[0]
-            if row == row_of[j]:
-                why = "that is the row of next_state: update the row of the box the lander was in, experience.state"
-            elif column != action:
-                why = f"the column should be the action itself, {action} (the table has one column per action)"
-            else:
-                why = "use state_of(observation) to find the row, the same function get_action uses"
+            why = ("that is the row of next_state: update the row of the box the lander was in, experience.state"
+                   if row == row_of[j] else
+                   f"the column should be the action itself, {action} (the table has one column per action)"
+                   if column != action else
+                   "use state_of(observation) to find the row, the same function get_action uses")
             raise Fail(f"One step from the state {start} (your state_of gives row {row_of[i]}) with action {action} "
                        f"should change q[{right[0]}, {action}] only, but your agent changed q[{row}, {column}]: "
                        f"{why}.")
-        if not close(float(q[right]), -lr):
-            raise Fail(f"After one step with reward -1 from a new table (learning_rate={lr}), q[{right[0]}, {action}] "
-                       f"should be {-lr}, but it is {shown(float(q[right]))}. train should call q_update with "
-                       "self.learning_rate and self.discount, and the rows of both observations.")
-        if not close(agent.epsilon(), PART_SETTINGS["epsilon"]):
-            raise Fail("Calling train changed epsilon. Epsilon shrinks once per game, in reduce_greediness.")
+        check_first_step(agent, q, right, lr, PART_SETTINGS["epsilon"])
 
         # get_action follows the table at epsilon 0: in fresh boxes, make one action the best
-        agent.set("epsilon", 0.0)
         rng = np.random.default_rng(seed + 1)
-        asked = [k for k in row_of if row_of[k] not in (row_of[i], row_of[j])]
-        seen_rows = set()
-        for k in asked:
-            if row_of[k] in seen_rows or len(seen_rows) == 4:
-                continue
-            seen_rows.add(row_of[k])
-            state = picked[k]
-            best = int(rng.integers(4))
-            for other in set(ACTIONS) - {best}:
-                train((state, other, state, -1.0, True))  # the other actions now look worse
-            chose = agent.act(state)
-            if chose != best:
-                row = row_of[k]
-                learned = agent.adapter("row", int(row), label="Reading agent.q")
-                raise Fail(f"Your agent learned that action {best} is best in row {row} (the row state_of gives for "
-                           f"{np.round(np.asarray(state, dtype=float), 3).tolist()}; agent.q[{row}] is "
-                           f"{np.round(learned, 3).tolist()}), yet with epsilon 0 it chose {chose}. get_action "
-                           "should choose with epsilon_greedy from self.q[state_of(observation)], self.epsilon and "
-                           "self.rng.")
-        if agent.epsilon() != 0:
-            raise Fail("Calling get_action changed epsilon. Epsilon shrinks once per game, in reduce_greediness.")
-        check_greediness(agent, picked[0], PART_SETTINGS["epsilon_decay"], EXPLORES)
-        check_seeded(lambda agent_seed: [new(agent_seed).act(picked[0]) for _ in range(40)], 3, 4, SAME_SEED,
-                     SEED_IGNORED)
+        fresh = list(dict.fromkeys(row_of[k] for k in row_of if row_of[k] not in (row_of[i], row_of[j])))[:4]
+        state_in = {row: picked[next(k for k in row_of if row_of[k] == row)] for row in fresh}
+        missed = first_not_followed(agent, train, ((state_in[row], int(rng.integers(4))) for row in fresh), ACTIONS)
+        if missed is not None:
+            state, best, chose = missed
+            row = next(row for row in fresh if state_in[row] is state)
+            learned = agent.adapter("row", int(row), label="Reading agent.q")
+            raise Fail(f"Your agent learned that action {best} is best in row {row} (the row state_of gives for "
+                       f"{np.round(np.asarray(state, dtype=float), 3).tolist()}; agent.q[{row}] is "
+                       f"{np.round(learned, 3).tolist()}), yet with epsilon 0 it chose {chose}. get_action "
+                       "should choose with epsilon_greedy from self.q[state_of(observation)], self.epsilon and "
+                       "self.rng.")
+        check_greediness(agent, picked[0], PART_SETTINGS["epsilon_decay"])
+        check_seeded(lambda agent_seed: [new(agent_seed).act(picked[0]) for _ in range(40)], 3, 4)
         return (f"Your agent keeps one row per box ({rows} rows; {len(used)} of them used by {len(picked)} states "
                 "of real games), learns in the row of the state the lander was in, follows its table, explores "
                 "with epsilon and repeats itself with the same seed.")

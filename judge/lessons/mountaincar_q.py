@@ -11,8 +11,9 @@ import math
 import numpy as np
 
 from helpers.checks.mountaincar_q import NEEDED, PART_SETTINGS
-from judge.agents import Agent, check_greediness, check_seeded
-from judge.qupdate import QUpdateCheck, expected_update
+from judge.agents import (NOTHING_LEARNED, USES_EARLIER_EXERCISES, Agent,
+                          check_first_step, check_greediness, check_seeded, first_not_followed)
+from judge.qupdate import QUpdateCheck, random_cases
 from judge.toolkit import Fail, NotDone, Task, close, shown
 
 # Mountain Car's observation bounds, as Gymnasium stores them (float32).
@@ -119,6 +120,10 @@ class StateOf(Task):
 # Exercise 3: the Q update on Mountain Car steps
 # --------------------------------------------------------------------------------------------
 
+def _random_step(rng, state, next_state):
+    return state, int(rng.integers(2)), next_state, -1.0, bool(rng.random() < 0.3)
+
+
 def car_update_cases(seed: int, count: int, boxes: int = 10):
     """(description, q-table, step, learning rate, discount, the right new value): fixed, then random."""
     rows = boxes * boxes
@@ -132,28 +137,17 @@ def car_update_cases(seed: int, count: int, boxes: int = 10):
     q[34, 0], q[24] = -20.0, [-30.0, -25.0]
     fixed.append(("the 200th step, cut short by the time limit (terminated=False)", q, (34, 0, 24, -1.0, False),
                   0.5, 0.99, -22.875))
-    rng = np.random.default_rng(seed)
-    for _ in range(count):
-        q = rng.uniform(-60, 0, size=(rows, 2)).round(2)
-        state, next_state = (int(s) for s in rng.choice(rows, size=2, replace=False))
-        step = (state, int(rng.integers(2)), next_state, -1.0, bool(rng.random() < 0.3))
-        lr, gamma = round(float(rng.uniform(0.05, 0.9)), 2), round(float(rng.uniform(0.8, 1.0)), 2)
-        fixed.append(("a random step", q, step, lr, gamma, expected_update(q, step, lr, gamma)))
+    fixed += random_cases(np.random.default_rng(seed), count, "a random step",
+                          lambda rng: rng.uniform(-60, 0, size=(rows, 2)).round(2), _random_step, (0.8, 1.0))
     return fixed
 
 
 class CarUpdate(QUpdateCheck):
-    """Exercise 3: lesson 7's ``q_update`` on Mountain Car steps (10 x 10 boxes, 2 actions).
-
-    Params: ``seed`` and ``cases`` (random steps after the fixed ones).
-    """
+    """Exercise 3: lesson 7's ``q_update`` on Mountain Car steps (10 x 10 boxes, 2 actions)."""
 
     name = "mountaincar_q.CarUpdate"
-    place = "state"
     shape = (100, 2)
-
-    def cases(self, seed: int, count: int):
-        return car_update_cases(seed, count)
+    cases = staticmethod(car_update_cases)
 
 
 # --------------------------------------------------------------------------------------------
@@ -173,8 +167,8 @@ def new_car(student, settings) -> Agent:
         if type(got) is not int or got not in actions:
             column = (" That is a column of the table: return the action itself, self.actions[column]."
                       if type(got) is int and 0 <= got < len(actions) else "")
-            raise Fail(f"get_action returned {shown(got)}, but this agent's actions are {actions} "
-                       f"(0 push left, 2 push right).{column}" + (" Did you forget to `return` it?" if got is None else ""))
+            raise Fail(f"get_action returned {shown(got)}, but this agent's actions are {actions} (0 push left, "
+                       f"2 push right).{column}" + (" Did you forget to `return` it?" if got is None else ""))
         return got
 
     return Agent.made_with_settings(student, settings, parameters=_PARAMETERS, callable_hint=False,
@@ -198,14 +192,6 @@ def _car_table(agent: Agent, boxes: int, actions) -> np.ndarray:
     return np.array(seen["rows"], dtype=float)
 
 
-EXPLORES = ("With epsilon 1 your agent always chose the same action: it never explores. get_action should use "
-            "self.epsilon with your epsilon_greedy.")
-SAME_SEED = ("Two agents made with the same seed chose different moves. Make the agent's random generator from its "
-             "seed (self.rng = np.random.default_rng(seed)) and give it to epsilon_greedy.")
-SEED_IGNORED = ("Agents made with seeds 3 and 4 chose exactly the same moves: your agent ignores its seed. Make its "
-                "random generator with np.random.default_rng(seed).")
-
-
 class CarAgent(Task):
     """Exercise 4: the agent's table, train, get_action, reduce_greediness and seed.
 
@@ -213,8 +199,7 @@ class CarAgent(Task):
     """
 
     name = "mountaincar_q.CarAgent"
-    not_done = ("{exercise} isn't done yet: your agent (or a function it uses from Exercises 1 to 3) still says "
-                "`raise NotImplementedError()`. Finish it, run its cell, then run this test again.")
+    not_done = USES_EARLIER_EXERCISES
 
     def run(self, student):
         rng = np.random.default_rng(int(self.params.get("seed", 0)))
@@ -257,8 +242,7 @@ class CarAgent(Task):
         right = (p * boxes + v, 1)  # action 2 (push right) is the second of the agent's actions (0, 2)
         start = f"[{before[0]:.3f}, {before[1]:.4f}]"
         if not changed:
-            raise Fail("After agent.train(experience) the q-table is still all zeros: train should turn both "
-                       "observations into rows with state_of and call q_update(self.q, ...).")
+            raise Fail(NOTHING_LEARNED)
         if changed != [right]:
             row, column = changed[0]
             if row == v * boxes + p:
@@ -274,35 +258,24 @@ class CarAgent(Task):
             raise Fail(f"With boxes={boxes}, one step from the observation {start} (position box {p}, velocity "
                        f"box {v}) and action 2 should change q[{right[0]}, 1] only, but your agent changed "
                        f"q[{row}, {column}]: {why}.")
-        if not close(float(q[right]), -lr):
-            raise Fail(f"After one step with reward -1 from a new table (learning_rate={lr}), q[{right[0]}, 1] "
-                       f"should be {-lr}, but it is {shown(float(q[right]))}. train should call q_update with "
-                       "self.learning_rate and self.discount, and the rows of both observations.")
-        if not close(agent.epsilon(), PART_SETTINGS["epsilon"]):
-            raise Fail("Calling train changed epsilon. Epsilon shrinks once per game, in reduce_greediness.")
+        check_first_step(agent, q, right, lr, PART_SETTINGS["epsilon"])
 
         # get_action follows the table at epsilon 0
-        agent.set("epsilon", 0.0)
-        for _ in range(4):
-            obs = observation()
-            best = int(rng.choice(PART_SETTINGS["actions"]))
-            for other in set(PART_SETTINGS["actions"]) - {best}:
-                train((obs, other, obs, -1.0, True))  # the other action now looks worse
-            chose = agent.act(obs)
-            if chose != best:
-                row = row_of(obs, boxes)
-                raise Fail(f"Your agent learned that action {best} is best in the box of {obs.round(4).tolist()} "
-                           f"(agent.q[{row}] is {_car_table(agent, boxes, actions)[row].round(3).tolist()}), yet with epsilon 0 it "
-                           f"chose {chose}. get_action should choose with epsilon_greedy from "
-                           "self.q[state_of(observation, self.boxes)], self.epsilon and self.rng.")
-        if agent.epsilon() != 0:
-            raise Fail("Calling get_action changed epsilon. Epsilon shrinks once per game, in reduce_greediness.")
+        cases = ((observation(), int(rng.choice(actions))) for _ in range(4))
+        missed = first_not_followed(agent, train, cases, actions)
+        if missed is not None:
+            obs, best, chose = missed
+            row = row_of(obs, boxes)
+            raise Fail(f"Your agent learned that action {best} is best in the box of {obs.round(4).tolist()} "
+                       f"(agent.q[{row}] is {_car_table(agent, boxes, actions)[row].round(3).tolist()}), yet with "
+                       f"epsilon 0 it chose {chose}. get_action should choose with epsilon_greedy from "
+                       "self.q[state_of(observation, self.boxes)], self.epsilon and self.rng.")
         obs = observation()
-        check_greediness(agent, obs, PART_SETTINGS["epsilon_decay"], EXPLORES)
+        check_greediness(agent, obs, PART_SETTINGS["epsilon_decay"])
 
         # its own random numbers, from its seed
         obs = observation()
-        check_seeded(lambda seed: [new(seed).act(obs) for _ in range(40)], 3, 4, SAME_SEED, SEED_IGNORED)
+        check_seeded(lambda seed: [new(seed).act(obs) for _ in range(40)], 3, 4)
         return ("Your agent keeps one row per box, learns in the row of the box the car was in, follows its "
                 "table, explores with epsilon and repeats itself with the same seed.")
 

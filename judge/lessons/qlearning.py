@@ -15,18 +15,24 @@ import numpy as np
 
 from helpers.checks.qlearning import AGENT_PARAMETERS, GRADING_GAMES, GRADING_SETTINGS
 from judge.agents import Agent
-from judge.qupdate import QUpdateCheck, expected_update, which_mistake
+from judge.qupdate import QUpdateCheck, random_cases, which_mistake
 from judge.toolkit import Fail, Task, close, shown
 
 # Exercise 1: the Q update
 # --------------------------------------------------------------------------------------------
+
+def _random_step(rng, state, next_state):
+    return (state, int(rng.integers(4)), next_state,
+            float(rng.choice([0.0, 1.0, round(float(rng.uniform(-2, 2)), 2)])), bool(rng.random() < 0.4))
+
 
 def _q_update_cases(seed: int, cases: int):
     """(description, q-table, (state, action, next_state, reward, terminated), learning rate, discount,
     the right new q[state, action]): the fixed cases with their stored answers, then random ones."""
     fixed = []
     q = np.zeros((16, 4))
-    fixed.append(("the lesson's example: a new table, reward 20, learning rate 5%", q, (0, 2, 1, 20.0, True), 0.05, 0.9, 1.0))
+    fixed.append(("the lesson's example: a new table, reward 20, learning rate 5%", q, (0, 2, 1, 20.0, True),
+                  0.05, 0.9, 1.0))
     q = np.zeros((16, 4))
     q[14, 2], q[15] = 0.4, [0.3, 0.6, 0.2, 0.1]
     fixed.append(("the last step into the goal (terminated=True)", q, (14, 2, 15, 1.0, True), 0.5, 0.9, 0.7))
@@ -37,29 +43,18 @@ def _q_update_cases(seed: int, cases: int):
     q[2, 3], q[1] = -0.1, [-0.8, -0.3, -0.6, -0.5]
     fixed.append(("a step where every move from the next square has a negative value", q,
                   (2, 3, 1, 0.0, False), 0.3, 0.8, -0.142))
-    rng = np.random.default_rng(seed)
-    for _ in range(cases):
-        q = rng.uniform(-1, 1, size=(16, 4)).round(3)
-        state, next_state = (int(s) for s in rng.choice(16, size=2, replace=False))
-        step = (state, int(rng.integers(4)), next_state,
-                float(rng.choice([0.0, 1.0, round(float(rng.uniform(-2, 2)), 2)])), bool(rng.random() < 0.4))
-        lr, gamma = round(float(rng.uniform(0.05, 0.9)), 2), round(float(rng.uniform(0.5, 0.99)), 2)
-        fixed.append(("a random case", q, step, lr, gamma, expected_update(q, step, lr, gamma)))
+    fixed += random_cases(np.random.default_rng(seed), cases, "a random case",
+                          lambda rng: rng.uniform(-1, 1, size=(16, 4)).round(3), _random_step, (0.5, 0.99))
     return fixed
 
 
 class QUpdate(QUpdateCheck):
-    """Exercise 1: ``q_update(q, experience, learning_rate, discount)`` on FrozenLake 4x4 (16 squares, 4 moves).
-
-    Params: ``seed`` and ``cases`` (random cases after the fixed ones).
-    """
+    """Exercise 1: ``q_update(q, experience, learning_rate, discount)`` on FrozenLake 4x4 (16 squares, 4 moves)."""
 
     name = "qlearning.QUpdate"
     shape = (16, 4)
     place = "square"
-
-    def cases(self, seed: int, count: int):
-        return _q_update_cases(seed, count)
+    cases = staticmethod(_q_update_cases)
 
 # --------------------------------------------------------------------------------------------
 
@@ -390,8 +385,9 @@ class QLearningAgent(Task):
             for state, move in best.items():
                 chose = follower.act(state)
                 if chose != move:
+                    learned = np.round(_q_table(follower)[state], 3).tolist()
                     raise Fail(f"Your agent does not follow its own q-table: it learned that move {move} is best in "
-                               f"square {state} (agent.q[{state}] is {np.round(_q_table(follower)[state], 3).tolist()}), "
+                               f"square {state} (agent.q[{state}] is {learned}), "
                                f"yet with epsilon=0 it chose {chose}. get_action should choose with "
                                "epsilon_greedy(self.q[state], self.epsilon, self.rng), not follow a fixed path.")
 
@@ -435,7 +431,8 @@ class QLearningAgent(Task):
                     how = ("it shrank more than once in the first game: shrink it once per game, in "
                            "reduce_greediness, not after every step")
                 elif want == settings["epsilon_min"] and got < want:
-                    how = f"it went below epsilon_min={settings['epsilon_min']}: use decay_epsilon, which stops at the floor"
+                    how = (f"it went below epsilon_min={settings['epsilon_min']}: use decay_epsilon, which stops at "
+                           "the floor")
                 elif want == settings["epsilon_min"]:
                     how = f"it should rest at epsilon_min={settings['epsilon_min']} by then"
                 else:

@@ -252,7 +252,8 @@ class AgentClass(Task):
                         "self.q[board_key(next_state)].")
             raise Fail(f"{where}, q[2] should become {expected:.4g}, but it is {got_row[2]:.4g}.{hint}")
         if np.any(np.delete(got_row, 2) != 0) or _row(agent, _NEXT).tolist() != ahead.tolist():
-            raise Fail(f"{where}, your agent changed other numbers too. Only q[board_key(state), action] should change.")
+            raise Fail(f"{where}, your agent changed other numbers too. Only q[board_key(state), action] should "
+                       "change.")
 
         # The last step of a game: nothing to look ahead to.
         end = [1, 2, 1, 0, 1, 2, 2, 0, 0]
