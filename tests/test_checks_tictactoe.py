@@ -1,14 +1,8 @@
 """The tic-tac-toe checkers pass right answers, fail stubs kindly, and name each usual mistake.
 
 The game thresholds (helpers.checks.tictactoe.WIN_RATE, LOSS_RATE) are measured by
-benchmarks/thresholds_09.py, one game per seed against the random player (wins, losses):
-
-                          seeds 0-199 (visible)   5000-5399 (hidden)   9000-10999 (fresh)
-    right rule player     89.0%  0.0%             89.8%  0.8%          91.9%  0.7%
-    never blocks          76.5% 20.5%             81.5% 15.8%          83.0% 15.0%
-    never looks for a win 73.0%  0.0%             74.5%  0.8%          77.6%  0.7%
-
-The thresholds are 80% wins and at most 4% losses; the tests below replay the first two columns.
+benchmarks/thresholds_09.py; the records behind them are in benchmarks/README.md ("Lesson 09").
+The thresholds are 80% wins and at most 4% losses; the tests below replay the visible and hidden seeds.
 """
 
 import numpy as np

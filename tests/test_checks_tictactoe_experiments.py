@@ -1,7 +1,7 @@
 """The experiment checker passes a right run_experiment, fails a stub kindly, and names each usual mistake.
 
-Its thresholds (benchmarks/thresholds_11.py, 100 agent seeds each with the lesson's answer) and
-their figures are in judge/lessons/tictactoe_experiments.py next to them. A run that seeds
+Its thresholds (benchmarks/thresholds_11.py, 100 agent seeds each with the lesson's answer) are in
+judge/lessons/tictactoe_experiments.py, their figures in benchmarks/README.md. A run that seeds
 the agent but trains every seed on the same games (helpers.train(..., seed=0)) is not caught: the
 judge sees only the results, and the agent's and the opponent's random numbers mix in every game.
 """

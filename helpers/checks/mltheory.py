@@ -5,14 +5,14 @@ Each checker hands your function to the judge, which calls it on exact cases (pl
 made from ``seed``, or the ``cases`` a hidden test gives), compares what it returns with the
 right answers, and, when one is wrong, tries the usual mistakes to say which one was made.
 
-A checker given a stub says the exercise is not started:
+When an answer is wrong, the message names the usual mistake it makes, with a case:
 
->>> def unfinished(predictions, targets):
-...     raise NotImplementedError()
->>> check_mean_squared_error(unfinished)
+>>> def no_square(predictions, targets):
+...     return sum(predictions - targets) / len(predictions)
+>>> check_mean_squared_error(no_square)  # doctest: +ELLIPSIS
 Traceback (most recent call last):
 ...
-helpers.checks.CheckFailed: Exercise 2 isn't done yet: its cell still says `raise NotImplementedError()`. Replace that line with your code, run the cell, then run this test again.
+helpers.checks.CheckFailed: Your function forgot to square the differences ... it should give 6.5, but yours gave 2.5.
 """
 
 from __future__ import annotations

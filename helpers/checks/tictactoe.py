@@ -9,14 +9,18 @@ player to move ("mine"), 2 the other player, numbered like the actions::
     3 | 4 | 5
     6 | 7 | 8
 
-A checker given a stub says the exercise is not started:
+A wrong answer is shown the first board it got wrong, and what that board has:
 
->>> def unfinished(board):
-...     raise NotImplementedError()
->>> check_rule_player_moves(unfinished)
+>>> def rows_only(board, mark):
+...     return any(all(board[r * 3 + c] == mark for c in range(3)) for r in range(3))
+>>> check_three_in_a_row(rows_only)  # doctest: +ELLIPSIS
 Traceback (most recent call last):
 ...
-helpers.checks.CheckFailed: Exercise 2 isn't done yet: its cell still says `raise NotImplementedError()`. Replace that line with your code, run the cell, then run this test again.
+helpers.checks.CheckFailed: For this board and mark=1:
+    1  2  2
+    1  0  0
+    1  0  0
+Your function said False, but mark 1 fills the left column (squares 0, 3, 6). Check all 8 lines: ...
 """
 
 from __future__ import annotations
@@ -27,16 +31,8 @@ from helpers.checks.client import judged, run_check
 from helpers.checks.wire import plain_or_named
 
 # The rule player must win at least WIN_RATE and lose at most LOSS_RATE of its games against the
-# random player, one game per seed, who starts decided by the seed. Measured with
-# benchmarks/thresholds_09.py (wins, losses):
-#                          seeds 0-199 (visible)  5000-5399 (hidden)  9000-10999 (fresh)
-#   the lesson's answer    89.0%  0.0%            89.8%  0.8%         91.9%  0.7%
-#   never blocks           76.5% 20.5%            81.5% 15.8%         83.0% 15.0%
-#   never looks for a win  73.0%  0.0%            74.5%  0.8%         77.6%  0.7%
-# A win rate moves by about 2 points (one standard deviation) over 200 games, so the answer clears
-# 80% by over 4 of them and never-blocks misses 4% losses by over 5. Players with the rules in
-# another order (blocks before winning, sides before corners) can pass these two numbers: the
-# moves check (exact positions) is the one that catches them.
+# random player, one game per seed, who starts decided by the seed. The records behind them:
+# benchmarks/README.md, "Lesson 09".
 WIN_RATE = 0.80
 LOSS_RATE = 0.04
 

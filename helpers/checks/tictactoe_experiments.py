@@ -18,33 +18,16 @@ helpers.checks.CheckFailed: Exercise 2 isn't done yet: its cell still says `rais
 
 from __future__ import annotations
 
-import numpy as np
-
 from helpers.checks.client import judged, run_check
-
-NOT_PLAIN = "__not_plain__"
-
-
-def _plain(value):
-    """The results as plain data: lists, dicts with text keys, numbers; anything else by its type's name."""
-    if isinstance(value, np.ndarray):
-        value = value.tolist()
-    if isinstance(value, (list, tuple)):
-        return [_plain(item) for item in value]
-    if isinstance(value, dict):
-        return {str(key): _plain(item) for key, item in value.items()}
-    if value is None or type(value) in (bool, int, float, str):
-        return value
-    if isinstance(value, (np.bool_, np.integer, np.floating)):
-        return value.item()
-    return {NOT_PLAIN: type(value).__name__}
+from helpers.checks.wire import plain_or_named
 
 
 def experiment_adapters(run_experiment) -> dict:
     """What the judge asks of ``run_experiment``: run it, and hand back its results as plain data."""
 
     def run(settings, seeds, games, **options):
-        return _plain(run_experiment(dict(settings), [int(s) for s in seeds], int(games), **options))
+        return plain_or_named(run_experiment(dict(settings), [int(s) for s in seeds], int(games), **options),
+                              nested=True)
 
     return {"run_experiment": run}
 

@@ -12,8 +12,8 @@ import math
 
 import numpy as np
 
-from judge.toolkit import Fail, NotDone, StudentError, Task
-from helpers.checks.tictactoe_experiments import NOT_PLAIN
+from helpers.checks.wire import NOT_PLAIN
+from judge.toolkit import Fail, Task
 
 OUTCOMES = ("win", "draw", "loss")
 GAME_SCORES = (20.0, 10.0, -20.0)
@@ -30,27 +30,8 @@ LEARNS = {"learning_rate": 0.5, "discount": 0.9, "epsilon": 1.0, "epsilon_decay"
 CANNOT_LEARN = {**LEARNS, "learning_rate": 0.0}
 LEARNING_GAMES = 1000
 
-# Thresholds, measured with the lesson's reference answer (python benchmarks/grading_thresholds.py
-# --lesson 11 --seeds 100 --games 10: agent seeds 1000-1099, 200 test games per seed):
-# - ALWAYS_RANDOM trains like the random player: training wins 58.4% on average (sd 2.6%), 64.3% at
-#   the most; more than RANDOM_TRAINING_WINS (4 sd above the mean) means the epsilon settings were not used.
-# - CANNOT_LEARN tests like the random player: 58.3% wins on average, 66.5% at the most, 62.7% at the
-#   most for the average of two seeds (as the check takes it); more than RANDOM_TEST_WINS means the
-#   settings were not used.
-# - LEARNS, 1000 games: 89.2% test wins on average (77.5% at the fewest); it beats CANNOT_LEARN by
-#   30.8% on average over a pair of seeds and 25.8% at the least (50 pairs), against a MARGIN of 15%.
-#   With 500 games the least was 11.0%, below the margin, so the check trains 1000.
-# - CANNOT_LEARN moving second (first_player="opponent", 100 training games; same script and seeds)
-#   tests like a random O: 28.8% wins on average (sd 3.5%), 36.5% at the most, 35.5% at the most for
-#   the average of two seeds (50 pairs). The same answer tested as X by mistake (outcome_shares without
-#   first_player) won 58.2% (sd 3.5%), 47.5% at the fewest, 53.5% at the fewest for two seeds.
-#   RANDOM_O_TEST_WINS lies between: 9.5 points above the right answers' highest pair, 8.5 below the
-#   wrong ones' lowest; 0 of 50 pairs on the wrong side either way.
-# - QUICK trained 100 games against the perfect player and tested (rightly) against the random player
-#   won 59.1% of its test games on average, 46.5% at the fewest (same 100 seeds); tested against the
-#   perfect player by mistake it wins none, which the check refuses.
-# The whole check passed on its visible (0) and hidden (2031) seeds and on 10 fresh ones (7000-7009),
-# before and after the moving-second test was added (2-10 s a check on a loaded 2-core machine).
+# An answer that ignores its settings trains or tests like the random player; one that learns beats
+# one that cannot by MARGIN. The figures behind each: benchmarks/README.md, "Lesson 11".
 RANDOM_TRAINING_WINS = 0.70
 RANDOM_TEST_WINS = 0.70
 RANDOM_O_TEST_WINS = 0.45
@@ -68,28 +49,29 @@ def _brief(settings, keys=()) -> str:
     return f"{{{shown}, ...}}"
 
 
-def _call(student, exercise, settings, seeds, games, keys=(), **options):
+def _crash_hint(options):
+    """What a crash of ``run_experiment`` usually means, with these ``options``."""
+
+    def hint(error) -> str:
+        if "outcome_shares tests against" in error.message:
+            return ("The test is always 200 games against the random player, whoever the agent trained against: "
+                    "outcome_shares(agent, seed=seed, first_player=first_player), with no opponent.")
+        if error.kind == "TypeError" and ("argument" in error.message or "positional" in error.message):
+            return ("Keep the first line of the function as the exercise gives it: "
+                    "def run_experiment(settings, seeds, games, opponent=\"random\", first_player=\"agent\").")
+        if options.get("opponent") == "itself":
+            return ('With opponent="itself" the agent plays against itself: make the training game with '
+                    "opponent=agent (the agent you just made), not with the word \"itself\".")
+        return ""
+
+    return hint
+
+
+def _call(student, settings, seeds, games, keys=(), **options):
     shown = ", ".join([_brief(settings, keys), f"seeds={seeds}", f"games={games}"]
                       + [f"{name}={value!r}" for name, value in options.items()])
     words = f"run_experiment({shown})"
-    try:
-        got = student.call("run_experiment", settings, seeds, games, **options)
-    except NotDone:
-        raise Fail(f"{exercise} isn't done yet: its cell still says `raise NotImplementedError()`. Replace that line "
-                   "with your code, run the cell, then run this test again.") from None
-    except StudentError as error:
-        hint = ""
-        if "outcome_shares tests against" in error.message:
-            hint = (" The test is always 200 games against the random player, whoever the agent trained against: "
-                    "outcome_shares(agent, seed=seed, first_player=first_player), with no opponent.")
-        elif error.kind == "TypeError" and ("argument" in error.message or "positional" in error.message):
-            hint = (" Keep the first line of the function as the exercise gives it: "
-                    "def run_experiment(settings, seeds, games, opponent=\"random\", first_player=\"agent\").")
-        elif options.get("opponent") == "itself":
-            hint = (' With opponent="itself" the agent plays against itself: make the training game with '
-                    "opponent=agent (the agent you just made), not with the word \"itself\".")
-        end = "" if error.message.rstrip().endswith((".", "!", "?")) else "."
-        raise Fail(f"{words} crashed with {error.kind}: {error.message.rstrip()}{end}{hint}") from None
+    got = student.call("run_experiment", settings, seeds, games, **options, label=words, hint=_crash_hint(options))
     _check_kind(got, seeds, games, words)
     return got, words
 
@@ -149,19 +131,27 @@ def _same(a, b) -> bool:
     return a == b
 
 
+def _differ(one, other, same_results: str = "", same_training: str = "") -> None:
+    """Two runs' results that should differ (other seeds, settings, opponents): fail with ``same_results``
+    when they are the same, and with ``same_training`` when their training scores are."""
+    if same_results and _same(one, other):
+        raise Fail(same_results)
+    if same_training and _same(one["scores"], other["scores"]):
+        raise Fail(same_training)
+
+
 class RunExperiment(Task):
     """The student's ``run_experiment``: its kind of results, seeds, settings and opponents. Params: seed, games."""
 
     name = "tictactoe_experiments.RunExperiment"
 
     def run(self, student):
-        exercise = self.exercise
         games = int(self.params.get("games", 100))
         rng = np.random.default_rng(int(self.params.get("seed", 0)))
         a, b, c, d = (int(s) for s in rng.choice(1000, size=4, replace=False))
 
         def call(settings, seeds, n, keys=(), **options):
-            return _call(student, exercise, dict(settings), list(seeds), n, keys, **options)
+            return _call(student, dict(settings), list(seeds), n, keys, **options)
 
         epsilons = ("epsilon", "epsilon_decay", "epsilon_min")
 
@@ -171,12 +161,10 @@ class RunExperiment(Task):
         if not _same(first, again):
             raise Fail(f"{words} gave other results when it ran a second time. The same settings and seeds must "
                        f"give the same results: {FIX_SEEDS}, and use no other random numbers.")
-        if _same(first[0], first[1]):
-            raise Fail(f"{words} gave exactly the same results for seed {a} and seed {b}. Use each seed: "
-                       f"{FIX_SEEDS}.")
-        if _same(first[0]["scores"], first[1]["scores"]):
-            raise Fail(f"{words} trained exactly the same way for seed {a} and seed {b} (the same training scores). "
-                       f"Use each seed: {FIX_SEEDS}.")
+        _differ(first[0], first[1],
+                f"{words} gave exactly the same results for seed {a} and seed {b}. Use each seed: {FIX_SEEDS}.",
+                f"{words} trained exactly the same way for seed {a} and seed {b} (the same training scores). "
+                f"Use each seed: {FIX_SEEDS}.")
         twice, words_twice = call(QUICK, [b, b], games)
         if not _same(twice[0], first[1]):
             raise Fail(f"run_experiment must make a new agent for each seed: seed {b} gave different results "
@@ -190,10 +178,10 @@ class RunExperiment(Task):
         # The settings are the ones given: the epsilon settings, and the learning rate.
         wild, words_wild = call(ALWAYS_RANDOM, [c], SETTINGS_GAMES, epsilons)
         tame, words_tame = call(NEVER_RANDOM, [c], SETTINGS_GAMES, epsilons)
-        if _same(wild, tame):
-            raise Fail(f"{words_wild} and {words_tame} gave exactly the same results, but one agent always moves at "
-                       "random and the other never does. Make the agent with the settings the function is given: "
-                       "TicTacToeAgent(**settings, seed=seed).")
+        _differ(wild, tame,
+                f"{words_wild} and {words_tame} gave exactly the same results, but one agent always moves at "
+                "random and the other never does. Make the agent with the settings the function is given: "
+                "TicTacToeAgent(**settings, seed=seed).")
         wild_wins = _training_wins(wild)
         if wild_wins > RANDOM_TRAINING_WINS:
             raise Fail(f"In {words_wild} epsilon stays 1, so every training move is random and the agent should win "
@@ -209,8 +197,8 @@ class RunExperiment(Task):
                        "TicTacToeAgent(**settings, seed=seed).")
         if learned_wins < stuck_wins + MARGIN or _test(learns, "loss") >= _test(stuck, "loss"):
             raise Fail(f"A setting that learns should test clearly better than one that cannot learn (learning_rate "
-                       f"0), but {words_learns} won {learned_wins:.0%} and lost {_test(learns, 'loss'):.0%} of its test "
-                       f"games, and {words_stuck} won {stuck_wins:.0%} and lost {_test(stuck, 'loss'):.0%}. Test the "
+                       f"0), but {words_learns} won {learned_wins:.0%} and lost {_test(learns, 'loss'):.0%} of its "
+                       f"test games, and {words_stuck} won {stuck_wins:.0%} and lost {_test(stuck, 'loss'):.0%}. Test the "
                        "agent after helpers.train has trained it, against the random player "
                        "(outcome_shares(agent, seed=seed, first_player=first_player)), and give its shares as they "
                        "are (win, draw, loss).")
@@ -227,14 +215,13 @@ class RunExperiment(Task):
                        "trained against: outcome_shares(agent, seed=seed, first_player=first_player), with no "
                        "opponent.")
         second, words_second = call(QUICK, [a], games, first_player="opponent")
-        if _same(second[0], first[0]):
-            raise Fail(f"{words_second} gave the same results as with the agent moving first. Make the "
-                       "training game with first_player=first_player, and test with it too "
-                       "(outcome_shares(agent, seed=seed, first_player=first_player)).")
-        if _same(second[0]["scores"], first[0]["scores"]):
-            raise Fail(f"{words_second} trained exactly as with the agent moving first (the same training scores), "
-                       "so the agent still played X in training. Make the training game with the side it is given: "
-                       "helpers.make(\"TicTacToe-v0\", opponent=opponent, first_player=first_player).")
+        _differ(second[0], first[0],
+                f"{words_second} gave the same results as with the agent moving first. Make the training game "
+                "with first_player=first_player, and test with it too "
+                "(outcome_shares(agent, seed=seed, first_player=first_player)).",
+                f"{words_second} trained exactly as with the agent moving first (the same training scores), "
+                "so the agent still played X in training. Make the training game with the side it is given: "
+                "helpers.make(\"TicTacToe-v0\", opponent=opponent, first_player=first_player).")
         # Tested on the side it trained on: an agent that learns nothing plays like the random player,
         # who wins about 29% of its games as O and 58% as X.
         as_o, words_o = call(CANNOT_LEARN, [c, d], games, ("learning_rate",), first_player="opponent")
@@ -245,14 +232,14 @@ class RunExperiment(Task):
                        "about what the random player wins moving first (58%): the test was played as X. Test the "
                        "agent on the side it trained on: outcome_shares(agent, seed=seed, first_player=first_player).")
         itself, words_itself = call(QUICK, [a, b], games, opponent="itself")
-        if _same(itself[0], first[0]):
-            raise Fail(f"{words_itself} gave the same results for seed {a} as against the random player. "
-                       "With opponent=\"itself\" the agent plays against itself: make the training game with "
-                       "opponent=agent.")
-        if _same(itself[0]["scores"], itself[1]["scores"]):
-            raise Fail(f"In {words_itself} seeds {a} and {b} trained exactly the same way. When the agent plays "
-                       "itself, every move of the game comes from the agent's own random numbers, so the agent must "
-                       "be made with the seed: TicTacToeAgent(**settings, seed=seed).")
+        _differ(itself[0], first[0],
+                f"{words_itself} gave the same results for seed {a} as against the random player. "
+                "With opponent=\"itself\" the agent plays against itself: make the training game with "
+                "opponent=agent.")
+        _differ(itself[0], itself[1], same_training=(
+                f"In {words_itself} seeds {a} and {b} trained exactly the same way. When the agent plays "
+                "itself, every move of the game comes from the agent's own random numbers, so the agent must "
+                "be made with the seed: TicTacToeAgent(**settings, seed=seed)."))
         return (f"run_experiment gives one result per seed, the same for the same seed and other ones for other "
                 f"seeds, and follows its settings: learning_rate 0 tested {stuck_wins:.0%} wins, a setting that "
                 f"learns {learned_wins:.0%} after {LEARNING_GAMES} games.")
