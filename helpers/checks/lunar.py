@@ -23,8 +23,9 @@ import numpy as np
 from helpers.checks import CheckFailed
 from helpers.checks.client import judged, run_check
 from helpers.checks.mountaincar import check_to_box
-from helpers.checks.mountaincar_q import agent_adapters, greedy_actor
-from helpers.checks.qlearning import _value, q_update_adapter
+from helpers.checks.mountaincar_q import agent_adapters, greedy_actor, trained_info
+from helpers.checks.qlearning import q_update_adapter
+from helpers.checks.wire import plain_or_named
 
 ENV_ID = "LunarLander-v3"
 SOLVED = 200  # LunarLander's official "solved" average score
@@ -176,7 +177,7 @@ def _chosen(chosen):
 
 def _state_adapter(state_of):
     def run(observation):
-        return _value(state_of(np.asarray(observation, dtype=np.float32)))
+        return plain_or_named(state_of(np.asarray(observation, dtype=np.float32)))
 
     return run
 
@@ -207,11 +208,5 @@ def check_trained_lander(agent, agent_class, *, seeds=range(20), exercise: str =
     """
     __tracebackhide__ = True
 
-    def info():
-        if agent is None:
-            return None
-        return {"is_instance": isinstance(agent_class, type) and isinstance(agent, agent_class),
-                "table": _lander_table(agent), "epsilon": _value(getattr(agent, "epsilon", None))}
-
     run_check("lunar.TrainedLander", {"seeds": [int(s) for s in seeds], "target": TRAINED_TARGET},
-              {"info": info, "act": greedy_actor(agent)}, exercise)
+              {"info": lambda: trained_info(agent, agent_class, _lander_table), "act": greedy_actor(agent)}, exercise)

@@ -19,7 +19,8 @@ from __future__ import annotations
 import numpy as np
 
 from helpers.checks.client import judged, run_check
-from helpers.checks.qlearning import _value, q_update_adapter
+from helpers.checks.qlearning import q_update_adapter
+from helpers.checks.wire import plain_or_named
 from helpers.episodes import Experience, greedy
 
 # The agent's settings while its parts are checked (the trained agent uses the lesson's own).
@@ -45,10 +46,10 @@ def _plain(value):
     """A number as a Python number; a tuple, list or array as {"sequence": [...]}; else by type."""
     if isinstance(value, (tuple, list, np.ndarray)):
         try:
-            return {"sequence": [_value(v) for v in np.asarray(value).ravel().tolist()]}
+            return {"sequence": [plain_or_named(v) for v in np.asarray(value).ravel().tolist()]}
         except (TypeError, ValueError):
-            return _value(value)
-    return _value(value)
+            return plain_or_named(value)
+    return plain_or_named(value)
 
 
 @judged
@@ -93,9 +94,18 @@ def agent_adapters(agent_class) -> dict:
                                np.asarray(next_state, dtype=np.float32), reward, terminated))
 
     def act(agent, observation):
-        return _value(agent.get_action(np.asarray(observation, dtype=np.float32)))
+        return plain_or_named(agent.get_action(np.asarray(observation, dtype=np.float32)))
 
     return {"agent_class": agent_class, "table": _table, "train": train_step, "act": act}
+
+
+def trained_info(agent, agent_class, table, **more) -> dict | None:
+    """What the judge reads of a trained agent (None if there is none): whether ``agent_class`` made it,
+    ``table(agent)``, its epsilon, and each of ``more`` (a function of the agent)."""
+    if agent is None:
+        return None
+    return {"is_instance": isinstance(agent_class, type) and isinstance(agent, agent_class), "table": table(agent),
+            "epsilon": plain_or_named(getattr(agent, "epsilon", None)), **{key: of(agent) for key, of in more.items()}}
 
 
 def greedy_actor(agent):
@@ -105,8 +115,8 @@ def greedy_actor(agent):
         observation = np.asarray(observation, dtype=np.float32)
         if hasattr(agent, "epsilon"):
             with greedy(agent):
-                return _value(agent.get_action(observation))
-        return _value(agent.get_action(observation))
+                return plain_or_named(agent.get_action(observation))
+        return plain_or_named(agent.get_action(observation))
 
     return act
 
@@ -126,14 +136,13 @@ def check_trained_agent(agent, agent_class, *, seeds=range(10), exercise: str = 
     """
     __tracebackhide__ = True
 
-    def info():
-        if agent is None:
-            return None
+    def actions_of(agent):
         actions = getattr(agent, "actions", None)
-        return {"is_instance": isinstance(agent_class, type) and isinstance(agent, agent_class),
-                "boxes": _value(getattr(agent, "boxes", None)), "table": _table(agent),
-                "actions": [_value(a) for a in actions] if isinstance(actions, (tuple, list)) else _plain(actions),
-                "epsilon": _value(getattr(agent, "epsilon", None))}
+        return [plain_or_named(a) for a in actions] if isinstance(actions, (tuple, list)) else _plain(actions)
+
+    def info():
+        return trained_info(agent, agent_class, _table, boxes=lambda a: plain_or_named(getattr(a, "boxes", None)),
+                            actions=actions_of)
 
     act = greedy_actor(agent)
 

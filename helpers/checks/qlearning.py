@@ -20,6 +20,7 @@ from __future__ import annotations
 import numpy as np
 
 from helpers.checks.client import judged, run_check
+from helpers.checks.wire import plain_or_named
 from helpers.episodes import Experience
 
 # The settings the agent is graded with (the lesson's defaults), and how many games it trains.
@@ -32,22 +33,10 @@ GRADING_SETTINGS = dict(learning_rate=0.5, discount=0.95, epsilon=1.0, epsilon_d
 GRADING_GAMES = 1000
 AGENT_PARAMETERS = ("learning_rate", "discount", "epsilon", "epsilon_decay", "epsilon_min", "seed")
 
-NOT_PLAIN = "__not_plain__"
-
-
-def _value(value):
-    """A number (numpy's too) as a Python number, None as None, anything else by its type name."""
-    if value is None or type(value) in (bool, int, float):
-        return value
-    if isinstance(value, (np.bool_, np.integer, np.floating)):
-        return value.item()
-    return {NOT_PLAIN: type(value).__name__}
-
-
 def _returned(value):
     if isinstance(value, np.ndarray):
         return {"array_shape": list(value.shape)}
-    return _value(value)
+    return plain_or_named(value)
 
 
 def q_update_adapter(q_update):
@@ -85,7 +74,7 @@ def chooser_adapters(epsilon_greedy) -> dict:
         before = values.copy()
         actions = []
         for _ in range(times):
-            actions.append(_value(epsilon_greedy(values, epsilon, generators[rng])))
+            actions.append(plain_or_named(epsilon_greedy(values, epsilon, generators[rng])))
             if not np.array_equal(values, before):
                 return {"actions": actions, "changed_to": np.round(values, 3).tolist()}
         return {"actions": actions, "changed_to": None}
@@ -105,7 +94,7 @@ def check_decay_epsilon(decay_epsilon, *, seed: int = 0, exercise: str = "Exerci
     """Check ``decay_epsilon(epsilon, epsilon_decay, epsilon_min)`` on fixed and random cases, and over many games."""
     __tracebackhide__ = True
     run_check("qlearning.DecayEpsilon", {"seed": int(seed)},
-              {"decay_epsilon": lambda *args: _value(decay_epsilon(*args))}, exercise)
+              {"decay_epsilon": lambda *args: plain_or_named(decay_epsilon(*args))}, exercise)
 
 
 def _table(agent):
@@ -119,7 +108,7 @@ def _table(agent):
         rows = [list(q[state]) for state in range(16)]
     except Exception:  # not 16 rows: the judge says what the table should be
         return seen
-    seen["rows"] = [[v if type(v) in (int, float) else _value(v) if isinstance(v, np.number) else None
+    seen["rows"] = [[v if type(v) in (int, float) else plain_or_named(v) if isinstance(v, np.number) else None
                      for v in row] for row in rows]
     return seen
 
@@ -136,7 +125,7 @@ def agent_adapters(agent_class) -> dict:
         epsilons = []
         env = helpers.make("FrozenLake-v1", is_slippery=False)
         train(env, agent, games, seed=seed, progress=False,
-              on_game=lambda game, score: epsilons.append(_value(getattr(agent, "epsilon", None))))
+              on_game=lambda game, score: epsilons.append(plain_or_named(getattr(agent, "epsilon", None))))
         return {"epsilons": epsilons}
 
     return {"agent_class": agent_class, "table": _table, "train": train_step, "train_games": train_games}

@@ -22,24 +22,13 @@ import numpy as np
 
 from helpers.checks import CheckFailed
 from helpers.checks.client import judged, run_check
+from helpers.checks.wire import NOT_PLAIN, plain_or_named
 from helpers.episodes import Experience, greedy
 
 # The settings the agent class is made with in Exercise 3 (the lesson's defaults).
 AGENT_SETTINGS = dict(learning_rate=0.5, discount=0.9, epsilon=1.0, epsilon_decay=0.999, epsilon_min=0.05)
 AGENT_PARAMETERS = ("learning_rate", "discount", "epsilon", "epsilon_decay", "epsilon_min", "seed")
 ROWS = 3 ** 9  # one row of the q-table for every board
-
-NOT_PLAIN = "__not_plain__"
-
-
-def _value(value):
-    """A number (numpy's too) as a Python number, None as None, anything else by its type name."""
-    if value is None or type(value) in (bool, int, float):
-        return value
-    if isinstance(value, (np.bool_, np.integer, np.floating)):
-        return value.item()
-    return {NOT_PLAIN: type(value).__name__}
-
 
 def _board(cells) -> np.ndarray:
     return np.array(cells, dtype=np.int64)
@@ -50,14 +39,14 @@ def check_board_key(board_key, *, seed: int = 0, cases: int = 20, exercise: str 
     """Check ``board_key(board)``: the board as a number in base 3, cell 0 the lowest digit."""
     __tracebackhide__ = True
     run_check("tictactoe_q.BoardKey", {"seed": int(seed), "cases": int(cases)},
-              {"board_key": lambda cells: _value(board_key(_board(cells)))}, exercise)
+              {"board_key": lambda cells: plain_or_named(board_key(_board(cells)))}, exercise)
 
 
 def _listed(value):
     """What ``legal_actions`` returned, as a list of plain values (or the type's name)."""
     if isinstance(value, (list, tuple, np.ndarray)):
-        return [_value(v) for v in np.asarray(value, dtype=object).reshape(-1)]
-    return _value(value)
+        return [plain_or_named(v) for v in np.asarray(value, dtype=object).reshape(-1)]
+    return plain_or_named(value)
 
 
 @judged
@@ -82,7 +71,7 @@ def agent_adapters(agent_class) -> dict:
         return list(q.shape) if isinstance(q, np.ndarray) else {NOT_PLAIN: type(q).__name__}
 
     def row(agent, key):
-        return [_value(v) for v in agent.q[key]]
+        return [plain_or_named(v) for v in agent.q[key]]
 
     def set_row(agent, key, values):
         agent.q[key] = values
@@ -94,7 +83,7 @@ def agent_adapters(agent_class) -> dict:
         agent.train(Experience(_board(state), int(action), _board(next_state), float(reward), bool(terminated)))
 
     def action(agent, state):
-        return _value(agent.get_action(_board(state)))
+        return plain_or_named(agent.get_action(_board(state)))
 
     return {"agent_class": agent_class, "table_shape": table_shape, "row": row, "set_row": set_row,
             "nonzero": nonzero, "train": train, "action": action}
@@ -151,6 +140,6 @@ def check_trained_agent(agent, agent_class=None, *, seed: int = 0, games: int = 
 
     def move(state):
         with greedy(agent):
-            return _value(agent.get_action(_board(state)))
+            return plain_or_named(agent.get_action(_board(state)))
 
     run_check("tictactoe_q.TrainedAgent", {"seed": int(seed), "games": int(games)}, {"move": move}, exercise)
