@@ -5,6 +5,7 @@ Run from the repository root:
     python benchmarks/course.py            # everything (about 11 minutes on 2 cores)
     python benchmarks/course.py --json     # the same figures as JSON
     python benchmarks/course.py --smoke    # a few steps of each part (seconds: proves it runs)
+    python benchmarks/course.py --overhead-only   # part 1 alone: the speed promises of helpers
 
 Parts: 1 overhead (steps per second through the course's wrappers and loops against plain
 Gymnasium), 2 learning (each lesson's reference agents over 100 fresh seeds beside random play and
@@ -617,12 +618,15 @@ def targets(report: dict) -> list[dict]:
     return out
 
 
-def table(report: dict) -> str:
-    lines = [f"Course benchmark, {report['meta']['date']}, {report['meta']['machine']}"
-             + (" (SMOKE: a few steps only)" if report["meta"]["smoke"] else "")]
-    o = report["overhead"]
+def heading(report: dict) -> str:
+    return (f"Course benchmark, {report['meta']['date']}, {report['meta']['machine']}"
+            + (" (SMOKE: a few steps only)" if report["meta"]["smoke"] else ""))
+
+
+def overhead_lines(o: dict) -> list[str]:
+    """Part 1 of the table: the course's wrappers and loops against plain Gymnasium."""
     game_width = max([len(r["game"]) for r in o["games"]] + [4]) + 2
-    lines += ["", f"1. Overhead: steps/s, medians of {o['repeats']} interleaved repeats; ratios are medians of paired runs",
+    lines = ["", f"1. Overhead: steps/s, medians of {o['repeats']} interleaved repeats; ratios are medians of paired runs",
               f"{'game':{game_width}s}{'gymnasium':>11s}{'helpers':>10s}{'ratio':>7s}{'run_episode':>13s}{'ratio':>7s}{'train':>9s}{'ratio':>7s}"]
     for r in o["games"]:
         s = r["steps_per_s"]
@@ -634,6 +638,11 @@ def table(report: dict) -> str:
         s = r["steps_per_s"]
         lines.append(f"  {r['lesson']} {r['agent']} on {r['game']}: {s['reference agent']:.0f} steps/s, "
                      f"{r['ratio']:.2f} of a bare loop ({s['gymnasium loop']:.0f})")
+    return lines
+
+
+def table(report: dict) -> str:
+    lines = [heading(report), *overhead_lines(report["overhead"])]
     le = report["learning"]
     named = [r for r in le["agents"] if "skipped" not in r]
     who = max([len(r["lesson"] + " " + r["agent"]) for r in named] + [len(b["player"]) for b in le["baselines"]] + [14]) + 2
@@ -701,6 +710,8 @@ def main(argv=None) -> dict:
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     parser.add_argument("--json", action="store_true", help="print the figures as JSON instead of a table")
     parser.add_argument("--smoke", action="store_true", help="a few steps of each part, to prove it runs")
+    parser.add_argument("--overhead-only", action="store_true",
+                        help="part 1 alone: how fast helpers.make, run_episode and train play (a minute or two)")
     parser.add_argument("--skip-grading", action="store_true", help="leave out part 4 (nbgrader; the slow part)")
     parser.add_argument("--skip-site-build", action="store_true", help="measure the site only if already built")
     parser.add_argument("--repeats", type=int, default=7, help="interleaved repeats of each timing (default 7)")
@@ -726,7 +737,7 @@ def main(argv=None) -> dict:
     pool = ThreadPoolExecutor(max_workers=1)
     grade = lambda: grading(all_lessons[:1] if smoke else all_lessons, 1 if smoke else options.hand_ins,  # noqa: E731
                             None if smoke else options.class_lesson, options.class_size, workdir / "grading")
-    grading_job = pool.submit(grade) if smoke and not options.skip_grading else None
+    grading_job = pool.submit(grade) if smoke and not (options.skip_grading or options.overhead_only) else None
     agents = reference_agents()
     report = {"meta": {"date": datetime.date.today().isoformat(),
                        "machine": f"{os.cpu_count()} cores, {platform.system()}, Python {platform.python_version()}",
@@ -740,6 +751,10 @@ def main(argv=None) -> dict:
 
     report["overhead"] = overhead(1 if smoke else options.repeats, 0.02 if smoke else 1.0, agents)
     done("overhead")
+    if options.overhead_only:
+        pool.shutdown()
+        print(json.dumps(report, indent=1) if options.json else "\n".join([heading(report), *overhead_lines(report["overhead"])]))
+        return report
     seeds = EVAL_SEEDS[:2] if smoke else EVAL_SEEDS
     report["learning"] = learning(agents, seeds, games_override=20 if smoke else None)
     done("learning")
