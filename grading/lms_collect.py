@@ -137,8 +137,20 @@ def identify(relpath: str, students) -> Found:
     parts = [p for p in Path(relpath).parts if p not in ("", ".")]
     if not parts:
         return Found(None, relpath, "empty path")
-    last = parts[-1]
-    flat = MOODLE_FILE.match(last)
+    moodle = _moodle(parts, students)
+    if moodle is not None:
+        return moodle
+    # Canvas and Google Classroom put the name in the file's name; a folder per student may still
+    # hold a file whose name looks like theirs, so a name that matches nobody waits for the folders.
+    guess = _canvas(parts[-1], students) or _classroom(parts[-1], students)
+    if guess is not None and guess.student:
+        return guess
+    return _by_folder(parts, students) or guess or Found(
+        None, parts[-1], f"its name does not say whose it is (expected {EXPECTED})")
+
+
+def _moodle(parts: list[str], students) -> Found | None:
+    flat = MOODLE_FILE.match(parts[-1])
     if flat:
         sid, problem = find_student_by_name(flat["name"], students)
         return Found(sid, flat["file"], problem, "Moodle", flat["number"])
@@ -147,37 +159,42 @@ def identify(relpath: str, students) -> Found:
         if folder:
             sid, problem = find_student_by_name(folder["name"], students)
             return Found(sid, "/".join(parts[i + 1:]), problem, "Moodle", folder["number"])
-    # Canvas and Google Classroom put the name in the file's name; a folder per student may still
-    # hold a file whose name looks like theirs, so a name that matches nobody waits for the folders.
-    guess = None
+    return None
+
+
+def _canvas(last: str, students) -> Found | None:
     canvas = CANVAS_FILE.match(last)
-    if canvas:
-        name, late = canvas["name"] or "", bool(canvas["late"])
-        if name == "late" and not late:  # anonymous and late: "late_4001_..."
-            name, late = "", True
-        if not name or name in ("anon", "anonymous"):
-            guess = Found(None, canvas["file"], "Canvas left the name out (anonymous grading): switch anonymous "
-                          "grading off for this assignment, then download again", "Canvas", late=late)
-        else:
-            sid, problem = find_student_by_name(name, students)
-            if sid is None and problem.startswith("no student"):
-                problem = (f'no student in the gradebook matches "{name}" (Canvas writes the last name and '
-                           "first name as one word)")
-            guess = Found(sid, canvas["file"], problem, "Canvas", late=late)
+    if not canvas:
+        return None
+    name, late = canvas["name"] or "", bool(canvas["late"])
+    if name == "late" and not late:  # anonymous and late: "late_4001_..."
+        name, late = "", True
+    if not name or name in ("anon", "anonymous"):
+        return Found(None, canvas["file"], "Canvas left the name out (anonymous grading): switch anonymous "
+                     "grading off for this assignment, then download again", "Canvas", late=late)
+    sid, problem = find_student_by_name(name, students)
+    if sid is None and problem.startswith("no student"):
+        problem = (f'no student in the gradebook matches "{name}" (Canvas writes the last name and '
+                   "first name as one word)")
+    return Found(sid, canvas["file"], problem, "Canvas", late=late)
+
+
+def _classroom(last: str, students) -> Found | None:
     stem, ext = os.path.splitext(last)
-    if guess is None and " - " in stem:
-        title, _, person = stem.rpartition(" - ")
-        person = DRIVE_COPY.sub("", person)
-        head, _, rest = stem.partition(" - ")
-        for who, what in ((person, title), (head, rest)):
-            sid, problem = find_student_by_name(who, students)
-            if sid or not problem.startswith("no student"):  # found, or two students with that name
-                guess = Found(sid, what.strip() + ext, problem, "Google Classroom")
-                break
-        else:
-            guess = Found(None, last, f'no student called "{person}" in the gradebook', "Google Classroom")
-    if guess is not None and guess.student:
-        return guess
+    if " - " not in stem:
+        return None
+    title, _, person = stem.rpartition(" - ")
+    person = DRIVE_COPY.sub("", person)
+    head, _, rest = stem.partition(" - ")
+    for who, what in ((person, title), (head, rest)):
+        sid, problem = find_student_by_name(who, students)
+        if sid or not problem.startswith("no student"):  # found, or two students with that name
+            return Found(sid, what.strip() + ext, problem, "Google Classroom")
+    return Found(None, last, f'no student called "{person}" in the gradebook', "Google Classroom")
+
+
+def _by_folder(parts: list[str], students) -> Found | None:
+    """A folder on the way to the file named by a student's id or name."""
     ids = {_plain(sid): sid for sid, _, _ in students}
     for i, part in enumerate(parts[:-1]):
         if _plain(part) in ids:
@@ -185,9 +202,7 @@ def identify(relpath: str, students) -> Found:
         sid, problem = find_student_by_name(part, students)
         if sid:
             return Found(sid, "/".join(parts[i + 1:]), "", "folder")
-    if guess is not None:
-        return guess
-    return Found(None, last, f"its name does not say whose it is (expected {EXPECTED})")
+    return None
 
 
 def find_owner(relpath: str, students) -> tuple[str | None, str, str]:
@@ -360,6 +375,19 @@ def show_time(moment: datetime, zone, label: str) -> str:
 
 # -- the nbgrader plugin ---------------------------------------------------------------------------------
 
+def _read_worksheets(extracted: Path, files: list[str], zone) -> tuple[list[str], dict]:
+    """The grading worksheets among the downloaded files, and the hand-in times they give."""
+    worksheets, times = [], {"__problems__": []}
+    for f in files:
+        if f.lower().endswith(".csv"):
+            sheet = read_grading_worksheet((extracted / f).read_text(encoding="utf-8-sig", errors="replace"), zone)
+            if sheet is not None:
+                worksheets.append(f)
+                times["__problems__"] += sheet.pop("__problems__")
+                times.update(sheet)
+    return worksheets, times
+
+
 class LmsCollector(FileNameCollectorPlugin):
     """``nbgrader zip_collect`` plugin: whose hand-in each downloaded file is (see the module docs)."""
 
@@ -419,14 +447,7 @@ class LmsCollector(FileNameCollectorPlugin):
         if not notebooks:
             notebooks = [f"{lesson}.ipynb"]
 
-        worksheets, times = [], {"__problems__": []}
-        for f in files:
-            if f.lower().endswith(".csv"):
-                sheet = read_grading_worksheet((extracted / f).read_text(encoding="utf-8-sig", errors="replace"), zone)
-                if sheet is not None:
-                    worksheets.append(f)
-                    times["__problems__"] += sheet.pop("__problems__")
-                    times.update(sheet)
+        worksheets, times = _read_worksheets(extracted, files, zone)
         rows = [(f, "", HAND_IN_TIMES, "") for f in worksheets]
         rows += plan_collection([f for f in files if f not in worksheets], students, notebooks)
         rows.sort(key=lambda r: files.index(r[0]))
