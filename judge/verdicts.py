@@ -52,8 +52,8 @@ def crash_message(error, hint=None) -> str:
     label = getattr(error, "label", "") or "Your code"
     where = getattr(error, "where", "")
     extra = getattr(error, "hint", "") or hint_for(hint, error)
-    return (f"{label} crashed with {error.kind}: {error.message}" + (f" ({where})" if where else "") + "."
-            + (f" {extra}" if extra else "") + f" {FIX_AND_RERUN}")
+    said = f"{label} crashed with {error.kind}: {error.message}" + (f" ({where})" if where else "")
+    return said + ("" if said.endswith((".", "!", "?")) else ".") + (f" {extra}" if extra else "") + f" {FIX_AND_RERUN}"
 
 
 def unfinished_message(error, exercise: str, template: str = "") -> str:
