@@ -8,7 +8,8 @@ test calls). :class:`RemoveHiddenTestLines` runs in ``nbgrader generate_feedback
 line of every output that contains a line of a hidden test of this notebook, taken from the
 gradebook.
 
->>> hidden = hidden_lines(["check(f(3) == 6)\\n### BEGIN HIDDEN TESTS\\ncheck(f(-4) == -8, 'secret')\\n### END HIDDEN TESTS"])
+>>> hidden = hidden_lines(["check(f(3) == 6)\\n### BEGIN HIDDEN TESTS\\ncheck(f(-4) == -8, 'secret')\\n"
+...                        "### END HIDDEN TESTS"])
 >>> sorted(hidden)
 ["check(f(-4) == -8, 'secret')"]
 >>> scrub("ok\\n>>> check(f(-4) == -8, 'secret')\\ndone", hidden)

@@ -357,7 +357,8 @@ def late_by(seconds: float) -> str:
     minutes = int(round(seconds / 60))
     days, minutes = divmod(minutes, 24 * 60)
     hours, minutes = divmod(minutes, 60)
-    parts = [f"{n} {unit}{'s' if n != 1 else ''}" for n, unit in ((days, "day"), (hours, "hour"), (minutes, "minute")) if n]
+    parts = [f"{n} {unit}{'s' if n != 1 else ''}"
+             for n, unit in ((days, "day"), (hours, "hour"), (minutes, "minute")) if n]
     return " ".join(parts) or "0 minutes"
 
 
@@ -475,14 +476,15 @@ class LmsCollector(FileNameCollectorPlugin):
                 elif found.late:
                     lateness = "Canvas marks it late (Canvas gives no time)"
                     late.append((sid, f"{lateness}: to have nbgrader count it late, write the time Canvas shows into "
-                                 f"submitted/{sid}/{lesson}/timestamp.txt (for example 2025-03-09 08:30:00 {example_zone}) "
-                                 "before autograding"))
+                                 f"submitted/{sid}/{lesson}/timestamp.txt (for example 2025-03-09 08:30:00 "
+                                 f"{example_zone}) before autograding"))
             report_rows.append([run, f, sid, name, problem, handed_in, lateness])
             plan[os.path.normpath(str(extracted / f))] = (sid, name if name != HAND_IN_TIMES else "", when)
 
         report = extracted.parent / self.report_name
         self._append_report(report, report_rows)
-        self._log(rows, students, late, untimed, times["__problems__"], worksheets, platforms, due, zone, label, report, lesson)
+        self._log(rows, students, late, untimed, times["__problems__"], worksheets, platforms, due, zone, label,
+                  report, lesson)
         return plan
 
     def _append_report(self, report: Path, rows: list[list[str]]) -> None:
@@ -504,7 +506,8 @@ class LmsCollector(FileNameCollectorPlugin):
             writer.writerow(COLUMNS)
             writer.writerows(old + rows)
 
-    def _log(self, rows, students, late, untimed, time_problems, worksheets, platforms, due, zone, label, report, lesson):
+    def _log(self, rows, students, late, untimed, time_problems, worksheets, platforms, due, zone, label, report,
+             lesson):
         log = self.log
         collected = [r for r in rows if r[2] and r[2] != HAND_IN_TIMES]
         skipped = [r for r in rows if not r[2]]

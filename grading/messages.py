@@ -78,8 +78,9 @@ def timeout_message(limit: int, busy: str | None, exercise: str | None, *, again
                     restarted: bool = False) -> str:
     """What a student reads when a cell of theirs was still running at the limit.
 
-    >>> print(timeout_message(120, "play_game", "Exercise 2: play one game"))
-    Your code was still running after 120 s, so the grader stopped it and this cell scores 0. It was busy in play_game (Exercise 2: play one game): look there for a loop that never ends.
+    >>> print(timeout_message(120, "play_game", "Exercise 2: play one game"))  # doctest: +NORMALIZE_WHITESPACE
+    Your code was still running after 120 s, so the grader stopped it and this cell scores 0. It was
+    busy in play_game (Exercise 2: play one game): look there for a loop that never ends.
     """
     where = f"{busy} ({exercise})" if busy and exercise else busy
     text = f"Your code was still running after {limit} s, so the grader stopped it and this cell scores 0."
@@ -98,8 +99,10 @@ def timeout_message(limit: int, busy: str | None, exercise: str | None, *, again
 def dead_kernel_message(memory_mb: int | None = None) -> str:
     """What a student reads when a cell of theirs ended Python (``memory_mb``: it used too much memory).
 
-    >>> print(dead_kernel_message(2048))
-    Your code used more than 2048 MB of memory, so the grader stopped it and this cell scores 0. The grader started Python again for the cells after it. Look for a list, table or array that keeps growing, or one made far too big.
+    >>> print(dead_kernel_message(2048))  # doctest: +NORMALIZE_WHITESPACE
+    Your code used more than 2048 MB of memory, so the grader stopped it and this cell scores 0. The
+    grader started Python again for the cells after it. Look for a list, table or array that keeps
+    growing, or one made far too big.
     """
     if memory_mb:
         return (f"Your code used more than {memory_mb} MB of memory, so the grader stopped it and this cell "
