@@ -13,16 +13,7 @@ angular velocity are held at 0 (every 5th run: it climbs all 100 rounds), shows 
 tier fails on a low average or when the judge's probe (judge/lessons/network.py) finds
 that the network's choice never changes with the angular velocity. Last: what copying gives.
 
-Measured on 2026-12-19, 2 cores shared with other runs (load average 5 to 10), --seeds 100:
-
-    reference (seeds 0, 1): 500.0 on visible, both hidden sets and 100 fresh; probe 20 of 20 states
-      change; training 3.9 s
-    angular velocity weights at 0: 404.3, 447.1, 468.4, fresh 434.2; probe 0 of 20
-    100 correct runs (s = 10 ... 1000): fail 150 in 0 (0.0%), 475 in 0 (0.0%); probe 10 to 20 of 20
-      states change; training median 2.2 s, max 13.8 s
-    20 blind runs: fail 150 in 20, 475 in 20 (all by the probe); by their score alone they would
-      miss 150 in 2 of 20 and 475 in 15 of 20
-    (with 10 training games instead of 20, 50 runs: the correct answer failed 475 in 3 of 50)
+The last measurements are in benchmarks/README.md, "Lesson 05".
 """
 
 from __future__ import annotations
@@ -34,7 +25,7 @@ import nbformat
 import numpy as np
 
 import helpers
-from helpers.checks.network import BETTER_THAN_LEANING, SOLVED
+from helpers.checks.cartpole import BETTER_THAN_LEANING, SOLVED
 from judge.lessons.network import PROBE_STATES, angular_velocity_probe
 from helpers.network import record_games
 

@@ -19,6 +19,7 @@ import time
 
 import numpy as np
 
+from judge.games import mountain_car
 from judge.session import LocalStudent, judge_session
 from judge.lessons.mountaincar import (
     EXACT_CASES,
@@ -26,7 +27,6 @@ from judge.lessons.mountaincar import (
     RandomContinuous,
     RandomDiscrete,
     ToBox,
-    _Game,
     random_cases,
     right_boxes,
 )
@@ -36,10 +36,10 @@ LESSON = "06-mountain-car"
 
 
 def _steps(rule, seed) -> int | None:
-    game = _Game()
-    state, over, reached = game.reset(seed), False, False
+    game = mountain_car()
+    state, over, reached = game.reset(seed=int(seed))[0], False, False
     while not over:
-        state, _, reached, truncated = game.step(rule(state))
+        state, _, reached, truncated, _ = game.step(rule(state))
         over = reached or truncated
     return game.steps if reached else None
 

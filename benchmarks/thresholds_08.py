@@ -10,22 +10,7 @@ ahead from the flag, and a table read at the wrong box (position and velocity sw
 
     python benchmarks/grading_thresholds.py --lesson 08 --seeds 100
 
-Measured on 2026-12-19, 2 cores shared with other runs (load average 3 to 7); the test needs 9
-of 10:
-
-    training: median 250 games (3.8 s), at most 2400 games (23.1 s); 7 of 100 started again with
-      a new agent, 1 twice
-    fresh average score over the 100 agents: -151.3 (seed 0, the notebook's agent: -187.8)
-    needing 9 of 10: fails the visible test for 1 of 100 agent seeds, the hidden test for 0 of
-      100; blocks of 10 fresh games missed: 13 of 1000 (1.3%)
-    (needing 8 of 10 would give 0 of 100, 0 of 100; blocks missed: 3 of 1000, 0.3%)
-    looks ahead from the flag: drives (10 of 10 hidden) but fails check_car_update
-    reads the table at the wrong box: fails check_trained_agent (1514 of 1990 moves not its
-      table's best)
-
-Before the new agent was made for a stuck one (one agent, at most 800 games, then 1600): 6 to 8
-agents in 100 never passed the practice exam, 3 of them reaching only 30 to 60% of fresh games;
-with 9 needed, 5 of 100 failed the visible test, 3 the hidden one, 43 of 1000 blocks (4.3%).
+The last measurements are in benchmarks/README.md, "Lesson 08".
 """
 
 from __future__ import annotations

@@ -14,11 +14,7 @@ that train: an update that looks ahead from a terminal state, and a table indexe
 
     python benchmarks/grading_thresholds.py --lesson 12 --seeds 100 --games 20
 
-The figures measured for the lesson are in helpers/checks/lunar.py (next to the tiers and to
-TRAINED_TARGET) and in the lesson's marking notes. Measured on 2026-12-19 (load 1 to 4), agent seeds
-0-99, in two runs side by side (--first-seed 0 and --first-seed 50, --seeds 50 each, about 50 minutes);
-the wrong Q-learning answers were not flown (the machine was too loaded): the tests catch them by
-their exact cases (tests/test_checks_lunar.py).
+The last measurements are in benchmarks/README.md, "Lesson 12", and in the lesson's marking notes.
 """
 
 from __future__ import annotations

@@ -29,32 +29,12 @@ from helpers.checks.wire import plain_or_named
 
 ENV_ID = "LunarLander-v3"
 SOLVED = 200  # LunarLander's official "solved" average score
-# The tiers, measured with benchmarks/thresholds_12.py (averages on the visible seeds 0-9, the hidden
-# seeds of each tier 1000-1019 / 2000-2019 / 3000-3019, and 100 fresh seeds 7000-7099):
-#   reference Pilot        272.4  253.4  272.5  273.3  fresh 269.0  (every tier, on every set)
-#   Gymnasium's heuristic  265.4  222.9  252.7  262.5  fresh 231.8
-#   random                -243.0 -201.0 -200.2 -187.9  fresh -182.2
-#   never fires (free fall) -139.2 on 0-9, -140.0 on 1000-1019, -125.8 fresh: fails the first tier
-#   ignores the angle (brakes only) -242.3 -254.0 -271.0 -247.9 fresh -232.4: fails the first tier
-#   upright only (no aiming, one braking speed) -98.6 -104.9 -72.8 -79.3: the first tier, not the second
-# The pilots are deterministic, so a correct answer's verdict never changes (failure rate 0).
+# The tiers (how the reference, random and wrong pilots score: benchmarks/README.md, "Lesson 12").
 BETTER_THAN_RANDOM = -120
 POSITIVE = 0
 # The trained Q-learning agent's greedy MEDIAN game score must reach this (the median, as a few
-# games that fly off the screen can cost 500 each and swing an average of 20 games by 100).
-# Measured with benchmarks/thresholds_12.py --seeds 100 on 2026-12-19 (2 shared cores, load 1 to 4):
-# the reference LanderAgent (162 rows), trained as the lesson's cell trains it (200 games; then 20
-# practice games on seeds 100-119, and a new agent while their median is below -50, 3 agents at most),
-# agent seeds 0-99, medians of 20 greedy games:
-#   visible 0-19:      mean 39.2, 5th percentile -74.4, lowest -328.9, below -100 for 1 of 100 seeds
-#   hidden 5000-5019:  mean 42.1, 5th percentile -64.6, lowest  -86.1, below -100 for 0 of 100 seeds
-#   fresh (20 a seed): mean 36.4, 5th percentile -70.1, lowest -188.7, below -100 for 1 of 100 seeds
-# A correct answer fails the visible test for 1 of 100 agent seeds (seed 99, whose three agents all
-# missed the practice bar) and the hidden one for none. 151 agents for the 100 seeds: 41 seeds needed
-# a second agent, 10 a third. (Before the practice exam, 6 of 80 seeds failed.) The notebook's own
-# agent (seed 0) passes its practice at once; its medians are 130.0 and 59.5. Wrong flyers on the same
-# seeds: a random pilot's median -217 (0-19) and -132 (5000-5019); never firing -134.5 and -111.5.
-# (An average of -120 would fail more correct answers: a few flights off the screen cost 500 each.)
+# games that fly off the screen can cost 500 each and swing an average of 20 games by 100; how often
+# a correct answer misses it: benchmarks/README.md, "Lesson 12").
 TRAINED_TARGET = -100
 # The agent's settings while its parts are checked (the trained agent uses the lesson's own).
 PART_SETTINGS = dict(learning_rate=0.5, discount=0.99, epsilon=1.0, epsilon_decay=0.9, epsilon_min=0.0)

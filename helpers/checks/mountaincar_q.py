@@ -26,19 +26,8 @@ from helpers.episodes import Experience, greedy
 # The agent's settings while its parts are checked (the trained agent uses the lesson's own).
 PART_SETTINGS = dict(actions=(0, 2), learning_rate=0.5, discount=0.99, epsilon=1.0, epsilon_decay=0.9,
                      epsilon_min=0.0)
-# Of 10 greedy games, this many must reach the flag (the lesson's promise: 9 of 10). Measured with
-# benchmarks/thresholds_08.py (2026-12-19, 2 shared cores, load 3 to 7) on the reference answer
-# trained as the lesson's cell trains it (50 games a round until all 20 practice games reach the
-# flag; after 800 games without passing, a new agent with another seed, 3 agents at most), over
-# agent seeds 0-99, the games played as the judge plays them: a correct answer failed the visible
-# test for 1 of 100 seeds, the hidden one for 0 of 100, and 13 of 1000 blocks of 10 fresh games
-# (1.3%); needing 8 would give 0, 0 and 0.3%. Fresh average (seeds 9000-9099) over the 100 agents:
-# -151.3; the notebook's own agent (seed 0): -187.8. Before the new agent (one agent, at most 800
-# or 1600 games) about 6 agents in 100 got stuck (30 to 60% of games reached) and 4.3% of the
-# blocks failed. The wrong answers the issue names fail other checks: a Q update that looks ahead
-# from the flag still drives (10 of 10) but fails check_car_update; a table read at the wrong box
-# fails this check (its moves are not its own table's best) and check_state_of / check_car_agent
-# ("swapped").
+# Of 10 greedy games, this many must reach the flag (the lesson's promise: 9 of 10; how often a correct
+# answer misses it: benchmarks/README.md, "Lesson 08").
 NEEDED = 9
 
 

@@ -20,17 +20,11 @@ from __future__ import annotations
 import numpy as np
 
 from helpers.checks import CheckFailed, not_done_message
+from helpers.checks.cartpole import BETTER_THAN_LEANING
 from helpers.checks.client import judged, run_check
 
-SOLVED = 475  # CartPole-v1's official "solved" average score
-BETTER_THAN_LEANING = 150  # the leaning agent of lesson 03 averages about 40
-# Measured with benchmarks/thresholds_05.py (2026-12-19, 2 shared cores, load 5 to 10): the reference
-# answer trained at the lesson's defaults (noise 1, up to 100 rounds, 20 training games) with 100 other
-# seed pairs (start seed s, climbing seed s + 1, s = 10, 20, ..., 1000) fails the 150 tier in 0 of 100
-# and the 475 tier in 0 of 100 (visible seeds 0-9 and hidden 1000-1019 / 2000-2019; the judge's
-# angular-velocity probe saw 10 to 20 of its 20 states change, never 0). With 10 training games it had
-# failed 475 in 3 of 50. The usual wrong answer, the angular velocity's weights held at 0 (20 runs):
-# by its score alone it would earn 150 in 18 of 20 runs and 475 in 5 of 20; the probe fails all 20.
+# The tiers are CartPole's (helpers.checks.cartpole); how often a correct network misses one:
+# benchmarks/README.md, "Lesson 05".
 SHAPES = {"hidden": (8, 4), "output": (8,)}
 
 

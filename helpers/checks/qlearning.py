@@ -23,12 +23,8 @@ from helpers.checks.client import judged, run_check
 from helpers.checks.wire import plain_or_named
 from helpers.episodes import Experience
 
-# The settings the agent is graded with (the lesson's defaults), and how many games it trains.
-# Measured with the lesson's answer and with a second, equally right way of drawing its random
-# numbers, 1500 agent seeds each (0-2999), checking a greedy game after 200, 300, ... games: seeds
-# still failing after 500 games: 3 + 6 of 3000; after 600: 0 + 1; after 800 or more: none. The
-# failures thin out about fivefold per extra 100 games, so 1000 games leaves a wide margin (a few
-# seconds for the 3 visible plus 5 hidden seeds).
+# The settings the agent is graded with (the lesson's defaults), and how many games it trains
+# (chosen by measurement: benchmarks/README.md, "Lesson 07").
 GRADING_SETTINGS = dict(learning_rate=0.5, discount=0.95, epsilon=1.0, epsilon_decay=0.99, epsilon_min=0.05)
 GRADING_GAMES = 1000
 AGENT_PARAMETERS = ("learning_rate", "discount", "epsilon", "epsilon_decay", "epsilon_min", "seed")

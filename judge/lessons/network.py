@@ -328,9 +328,8 @@ def _ignored_inputs(student) -> list[str]:
 
 # The probe of the usual wrong answer, a network that ignores the angular velocity: states in which
 # the pole is nearly balanced, each asked again with only the angular velocity (state[3]) changed.
-# A network that balances changes its choice with it in most of them: 10 to 20 of the 20 states for
-# each of 100 hill-climbed reference networks, on the probes of seeds 0, 1000 and 2000
-# (benchmarks/thresholds_05.py, 2026-12-19); one that cannot see it never does (0 for all 20 such runs).
+# A network that balances changes its choice with it in most of them; one that cannot see it never
+# does (the measurements: benchmarks/README.md, "Lesson 05").
 PROBE_STATES = 20
 PROBE_LIMITS = np.array([1.0, 1.0, 0.1, 0.0])  # cart position, cart velocity, pole angle; state[3] varies
 PROBE_SPEEDS = (-2.0, -1.5, -1.0, -0.5, -0.25, 0.0, 0.25, 0.5, 1.0, 1.5, 2.0)

@@ -14,14 +14,8 @@ from judge.agents import Agent
 from judge.toolkit import Fail, Task, close, shown
 from helpers.envs.tictactoe import TicTacToeEnv, _SWAP, board_index
 
-# Exercise 4: what a trained agent must reach, moving first, against the random player (perfect
-# play: 99.5% wins, no losses). The lesson's reference agent, 8000 training games at the lesson's
-# settings, agent seeds 0-99, 300 games per check (benchmarks/thresholds_10.py --seeds 100,
-# 2026-12-19): the visible check (seed 0) fails 1 of 100 agents (seed 57: 91.0% wins but 4.0%
-# losses), the hidden one (seed 2027) and a fresh one (seed 555) 0 of 100; wins 91.0% at the fewest
-# (96.5-96.8% on average), losses 0.2% on average. With 4000 games (measured first, 40 agents)
-# 3 or 4 of 40 failed, so the lesson trains 8000. An agent that ignores the action mask, one whose
-# table mixes up X and O and one that never trains fail (the same script).
+# Exercise 4: what a trained agent must reach, moving first, against the random player (how often
+# a correct one misses it: benchmarks/README.md, "Lesson 10").
 MIN_WINS, MAX_LOSSES = 0.90, 0.03
 
 
