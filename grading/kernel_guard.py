@@ -539,111 +539,144 @@ def answer_key_folders() -> list[str]:
 
 def _seatbelt(notebook_dir: str, course_root: str | None, readable: list[str], blocked: list) -> None:
     """Add an audit hook that keeps the notebook to its own folder (see the module docstring)."""
-    import tempfile
-
-    realpath, sep, fspath = os.path.realpath, os.sep, os.fspath
-    me, my_group = os.getpid(), os.getpgid(0) if hasattr(os, "getpgid") else None
-    own = realpath(notebook_dir)
-    root = realpath(course_root) if course_root else None
-    writable = [own, realpath(tempfile.gettempdir())]
-    try:
-        import matplotlib
-        writable.append(realpath(matplotlib.get_cachedir()))
-    except Exception:
-        pass
-    readable = [realpath(p) for p in readable] + [own]
-    devnull = realpath(os.devnull)
-    answer_key, answer_prefix = ANSWER_KEY, ANSWER_KEY + "."
-    answer_files = tuple(f for folder in answer_key_folders() for f in (folder + sep, folder))
-
-    def inside(path, base):
-        return path == base or path.startswith(base + sep)
-
-    def resolve(path):
-        if isinstance(path, int) or path is None:
-            return None  # an open file descriptor: the open itself was checked
-        path = fspath(path)
-        if isinstance(path, bytes):
-            path = os.fsdecode(path)
-        return realpath(path)
-
-    def private(path):
-        return root is not None and inside(path, root) and not any(inside(path, r) for r in readable)
-
-    def may_write(path):
-        if root is not None and inside(path, root) and not inside(path, own):
-            return False  # the course's other files, even when the course sits in the temp folder
-        return path == devnull or any(inside(path, w) for w in writable)
-
-    def deny(what, path=None):
-        message = f"grading does not let a notebook {what}" + (f" ({path})" if path else "")
-        if len(blocked) < 50:
-            blocked.append(message)
-        raise PermissionError(message[0].upper() + message[1:] + ".")
-
-    def hook(event, args):
-        if event == "open":
-            path, mode, flags = args
-            target = resolve(path)
-            if target is None:
-                return
-            writes = (mode is not None and any(m in mode for m in "wax+")) or (
-                mode is None and isinstance(flags, int)
-                and flags & (os.O_WRONLY | os.O_RDWR | os.O_APPEND | os.O_CREAT | os.O_TRUNC))
-            if writes and not may_write(target):
-                deny("write outside its own folder", target)
-            if private(target) or target.startswith(answer_files):
-                deny("read the course's other files", target)
-        elif event in _PATH_EVENTS:
-            if event in ("os.remove", "os.rmdir", "os.mkdir", "os.chmod", "os.utime") and len(args) > 1:
-                dir_fd = args[-1]
-                if isinstance(dir_fd, int) and dir_fd >= 0 and not os.path.isabs(fspath(args[0])):
-                    deny("change files through a folder handle")
-            for i in _PATH_EVENTS[event]:
-                target = resolve(args[i]) if i < len(args) else None
-                if target is not None and not may_write(target):
-                    deny("change files outside its own folder", target)
-            if event in _LINK_SOURCES:
-                source = resolve(args[_LINK_SOURCES[event]])
-                if source is not None and (private(source) or not may_write(source)):
-                    deny("link to files outside its own folder", source)
-        elif event in ("os.listdir", "os.scandir"):
-            target = resolve(args[0]) if args and args[0] is not None else None
-            if target is not None and private(target):
-                deny("look into the course's other folders", target)
-        elif event == "sqlite3.connect":
-            target = args[0] if args else None
-            if isinstance(target, (str, bytes, os.PathLike)) and fspath(target) not in (":memory:", b":memory:", ""):
-                target = resolve(target)
-                if not may_write(target) or private(target):
-                    deny("open a database outside its own folder", target)
-        elif event == "os.kill":
-            pid = args[0]
-            if pid not in (me, 0):
-                deny("signal another process", f"pid {pid}")
-        elif event == "os.killpg":
-            if args[0] != my_group:
-                deny("signal other processes", f"group {args[0]}")
-        elif event == "import" and args and isinstance(args[0], str) and (
-                args[0] == answer_key or args[0].startswith(answer_prefix)):
-            deny("import the checks' answers", args[0])
-        elif event == "import" and args and args[0] in ("_posixsubprocess", "_ctypes"):
-            if args[0] not in sys.modules:
-                deny("import " + args[0])
-        elif event in _BLOCKED_EVENTS:
-            deny(_BLOCKED_EVENTS[event])
-
-    sys.addaudithook(hook)
+    belt = _Seatbelt(notebook_dir, course_root, readable, blocked)
+    sys.addaudithook(belt.hook)
     # _posixsubprocess.fork_exec raises no audit event: make it refuse too.
     try:
         import _posixsubprocess
 
         def fork_exec(*args, **kwargs):
-            deny("start another program")
+            belt.deny("start another program")
 
         _posixsubprocess.fork_exec = fork_exec
     except ImportError:
         pass
+
+
+class _Seatbelt:
+    """The audit hook's rules: where the notebook may read and write, and what it may not do.
+
+    What the rules use from ``os`` is kept when the hook is made, so a notebook that replaces
+    ``os.path.realpath`` afterwards does not change them.
+    """
+
+    def __init__(self, notebook_dir: str, course_root: str | None, readable: list[str], blocked: list):
+        import tempfile
+
+        realpath, sep = os.path.realpath, os.sep
+        self._realpath, self._sep, self._fspath = realpath, sep, os.fspath
+        self.me, self.my_group = os.getpid(), os.getpgid(0) if hasattr(os, "getpgid") else None
+        self.own = realpath(notebook_dir)
+        self.root = realpath(course_root) if course_root else None
+        self.writable = [self.own, realpath(tempfile.gettempdir())]
+        try:
+            import matplotlib
+            self.writable.append(realpath(matplotlib.get_cachedir()))
+        except Exception:
+            pass
+        self.readable = [realpath(p) for p in readable] + [self.own]
+        self.devnull = realpath(os.devnull)
+        self.answer_key, self.answer_prefix = ANSWER_KEY, ANSWER_KEY + "."
+        self.answer_files = tuple(f for folder in answer_key_folders() for f in (folder + sep, folder))
+        self.blocked = blocked
+        # one rule per audit event (no event has two)
+        self.rules = {
+            **{event: self._blocked_event for event in _BLOCKED_EVENTS},
+            **{event: self._path_event for event in _PATH_EVENTS},
+            "open": self._open, "os.listdir": self._listdir, "os.scandir": self._listdir,
+            "sqlite3.connect": self._sqlite, "os.kill": self._kill, "os.killpg": self._killpg, "import": self._import,
+        }
+
+    def hook(self, event, args):
+        rule = self.rules.get(event)
+        if rule is not None:
+            rule(event, args)
+
+    # -- where the notebook may read and write ------------------------------------------------------------
+    def inside(self, path, base):
+        return path == base or path.startswith(base + self._sep)
+
+    def resolve(self, path):
+        if isinstance(path, int) or path is None:
+            return None  # an open file descriptor: the open itself was checked
+        path = self._fspath(path)
+        if isinstance(path, bytes):
+            path = os.fsdecode(path)
+        return self._realpath(path)
+
+    def private(self, path):
+        return (self.root is not None and self.inside(path, self.root)
+                and not any(self.inside(path, r) for r in self.readable))
+
+    def may_write(self, path):
+        if self.root is not None and self.inside(path, self.root) and not self.inside(path, self.own):
+            return False  # the course's other files, even when the course sits in the temp folder
+        return path == self.devnull or any(self.inside(path, w) for w in self.writable)
+
+    def deny(self, what, path=None):
+        message = f"grading does not let a notebook {what}" + (f" ({path})" if path else "")
+        if len(self.blocked) < 50:
+            self.blocked.append(message)
+        raise PermissionError(message[0].upper() + message[1:] + ".")
+
+    # -- the rules ----------------------------------------------------------------------------------------
+    def _open(self, event, args):
+        path, mode, flags = args
+        target = self.resolve(path)
+        if target is None:
+            return
+        writes = (mode is not None and any(m in mode for m in "wax+")) or (
+            mode is None and isinstance(flags, int)
+            and flags & (os.O_WRONLY | os.O_RDWR | os.O_APPEND | os.O_CREAT | os.O_TRUNC))
+        if writes and not self.may_write(target):
+            self.deny("write outside its own folder", target)
+        if self.private(target) or target.startswith(self.answer_files):
+            self.deny("read the course's other files", target)
+
+    def _path_event(self, event, args):
+        if event in ("os.remove", "os.rmdir", "os.mkdir", "os.chmod", "os.utime") and len(args) > 1:
+            dir_fd = args[-1]
+            if isinstance(dir_fd, int) and dir_fd >= 0 and not os.path.isabs(self._fspath(args[0])):
+                self.deny("change files through a folder handle")
+        for i in _PATH_EVENTS[event]:
+            target = self.resolve(args[i]) if i < len(args) else None
+            if target is not None and not self.may_write(target):
+                self.deny("change files outside its own folder", target)
+        if event in _LINK_SOURCES:
+            source = self.resolve(args[_LINK_SOURCES[event]])
+            if source is not None and (self.private(source) or not self.may_write(source)):
+                self.deny("link to files outside its own folder", source)
+
+    def _listdir(self, event, args):
+        target = self.resolve(args[0]) if args and args[0] is not None else None
+        if target is not None and self.private(target):
+            self.deny("look into the course's other folders", target)
+
+    def _sqlite(self, event, args):
+        target = args[0] if args else None
+        if isinstance(target, (str, bytes, os.PathLike)) and self._fspath(target) not in (":memory:", b":memory:", ""):
+            target = self.resolve(target)
+            if not self.may_write(target) or self.private(target):
+                self.deny("open a database outside its own folder", target)
+
+    def _kill(self, event, args):
+        pid = args[0]
+        if pid not in (self.me, 0):
+            self.deny("signal another process", f"pid {pid}")
+
+    def _killpg(self, event, args):
+        if args[0] != self.my_group:
+            self.deny("signal other processes", f"group {args[0]}")
+
+    def _import(self, event, args):
+        if args and isinstance(args[0], str) and (args[0] == self.answer_key or args[0].startswith(self.answer_prefix)):
+            self.deny("import the checks' answers", args[0])
+        elif args and args[0] in ("_posixsubprocess", "_ctypes"):
+            if args[0] not in sys.modules:
+                self.deny("import " + args[0])
+
+    def _blocked_event(self, event, args):
+        self.deny(_BLOCKED_EVENTS[event])
 
 
 # -- setting up ---------------------------------------------------------------------------------------
