@@ -285,24 +285,15 @@ class GradientStep(_NetworkTask):
                    f"yours is {arrays[name][index]:.6g}.")
 
 
-class _Network:
-    """The student's network in their kernel: asked which way to push in each state."""
-
-    def __init__(self, student):
-        self.student = student
-
-    def act(self, state) -> int:
-        return self.act_many([(0, state)])[0]
-
-    def act_many(self, asked) -> list[int]:
-        """The actions for ``[(game number, state), ...]``, asked in one round trip."""
-        actions = self.student.call_many([("policy", (np.asarray(state, dtype=np.float32),)) for _, state in asked],
-                                         label="choose_action")
-        for action in actions:
-            problem = CARTPOLE_ACTIONS.problem(action)
-            if problem is not None:
-                raise Fail(f"Your network chose an action CartPole does not accept: {problem}")
-        return actions
+def _network_actions(student, asked) -> list[int]:
+    """The network's actions for ``[(game number, state), ...]``, asked in one round trip, and checked."""
+    actions = student.call_many([("policy", (np.asarray(state, dtype=np.float32),)) for _, state in asked],
+                                label="choose_action")
+    for action in actions:
+        problem = CARTPOLE_ACTIONS.problem(action)
+        if problem is not None:
+            raise Fail(f"Your network chose an action CartPole does not accept: {problem}")
+    return actions
 
 
 def _hidden_weights(student):
@@ -385,15 +376,17 @@ class _Average(Task):
     too_low = praise = ""
 
     def run(self, student):
-        network = _Network(student)
+        def act_many(asked):
+            return _network_actions(student, asked)
+
         seeds = [int(s) for s in self.params.get("seeds", range(10))]
         if not seeds:
             raise Fail("This check needs at least one seed.")
-        changes, choices = angular_velocity_probe(network.act, seeds[0])
+        changes, choices = angular_velocity_probe(lambda state: act_many([(0, state)])[0], seeds[0])
         if changes == 0 and choices > 1:
             raise Fail(BLIND_MESSAGE.format(states=PROBE_STATES, low=min(PROBE_SPEEDS), high=max(PROBE_SPEEDS),
                                             cause=BLIND_CAUSES[_zero_column(student, 3)]))
-        scores = play_side_by_side(network.act_many, seeds)
+        scores = play_side_by_side(act_many, seeds)
         facts = dict(mean=sum(scores) / len(scores), games=len(scores), worst=min(scores), best=max(scores),
                      target=self.target_value())
         if facts["mean"] < facts["target"]:
