@@ -21,7 +21,7 @@ from __future__ import annotations
 
 import numpy as np
 
-from judge.toolkit import Fail, Handle, StudentError, Task, close, shown
+from judge.toolkit import Fail, Handle, NotDone, StudentError, Task, close, shown
 
 
 def float32_state(state):
@@ -182,6 +182,20 @@ class Agent:
         return float(value)
 
 
+def trained_agent_info(student, exercise: str, exercises: str, class_name: str) -> dict:
+    """What the kernel's ``info`` adapter says of the trained ``agent``: not done while there is none
+    (``exercises`` names what to finish first), a wrong answer if another class made it."""
+    info = student.call("info", label="Reading your agent")
+    if info is None:
+        raise NotDone(f"{exercise} isn't done yet: there is no trained agent (`agent` is None). Finish {exercises}, "
+                      "run their cells, then the training cell above (it makes `agent` and trains it), then this "
+                      "test.")
+    if not info.get("is_instance"):
+        raise Fail(f"`agent` should be the agent the training cell made from your {class_name} class. "
+                   "Run the training cell again, then this test.")
+    return info
+
+
 # -- what every Q-learning agent is asked -----------------------------------------------------------
 
 # The not-done words of an agent that uses the lesson's earlier exercises.
@@ -254,4 +268,4 @@ def check_seeded(moves, seed: int, other: int, same: str = SAME_SEED, ignored: s
 
 __all__ = ["EXPLORES", "GET_ACTION_CHANGED_EPSILON", "NOTHING_LEARNED", "SAME_SEED", "SEED_IGNORED",
            "USES_EARLIER_EXERCISES", "Actions", "Agent", "check_first_step", "check_greediness", "check_seeded",
-           "first_not_followed", "float32_state"]
+           "first_not_followed", "float32_state", "trained_agent_info"]

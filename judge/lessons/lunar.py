@@ -15,9 +15,10 @@ from gymnasium.spaces import Discrete
 
 from helpers.checks.lunar import BETTER_THAN_RANDOM, MAX_ROWS, PART_SETTINGS, POSITIVE, SOLVED, TRAINED_TARGET
 from judge.agents import (NOTHING_LEARNED, USES_EARLIER_EXERCISES, Actions, Agent,
-                          check_first_step, check_greediness, check_seeded, first_not_followed)
+                          check_first_step, check_greediness, check_seeded, first_not_followed,
+                          trained_agent_info)
 from judge.qupdate import QUpdateCheck, random_cases
-from judge.toolkit import Fail, NotDone, Task, close, shown
+from judge.toolkit import Fail, Task, close, shown
 
 ENV_ID = "LunarLander-v3"
 ACTIONS = {0: "do nothing", 1: "fire the left engine", 2: "fire the main engine", 3: "fire the right engine"}
@@ -408,14 +409,7 @@ class TrainedLander(Task):
         target = max(float(self.params.get("target", TRAINED_TARGET)), TRAINED_TARGET)
         if not seeds:
             raise Fail("Give at least one seed, for example seeds=range(10).")
-        info = student.call("info", label="Reading your agent")
-        if info is None:
-            raise NotDone(f"{self.exercise} isn't done yet: there is no trained agent (`agent` is None). Finish "
-                       "Exercises 2 and 3, run their cells, then the training cell above (it makes `agent` and "
-                       "trains it), then this test.")
-        if not info.get("is_instance"):
-            raise Fail("`agent` should be the agent the training cell made from your LanderAgent class. "
-                       "Run the training cell again, then this test.")
+        info = trained_agent_info(student, self.exercise, "Exercises 2 and 3", "LanderAgent")
         table = info.get("table")
         shape = (table or {}).get("shape")
         if not shape or len(shape) != 2:

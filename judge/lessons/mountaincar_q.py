@@ -12,9 +12,10 @@ import numpy as np
 
 from helpers.checks.mountaincar_q import NEEDED, PART_SETTINGS
 from judge.agents import (NOTHING_LEARNED, USES_EARLIER_EXERCISES, Agent,
-                          check_first_step, check_greediness, check_seeded, first_not_followed)
+                          check_first_step, check_greediness, check_seeded, first_not_followed,
+                          trained_agent_info)
 from judge.qupdate import QUpdateCheck, random_cases
-from judge.toolkit import Fail, NotDone, Task, close, shown
+from judge.toolkit import Fail, Task, close, shown
 
 # Mountain Car's observation bounds, as Gymnasium stores them (float32).
 LOW = np.array([-1.2, -0.07], dtype=np.float32).astype(float)
@@ -316,14 +317,7 @@ class TrainedAgent(Task):
         needed = min(int(self.params.get("needed", NEEDED)), len(seeds))
         if not seeds:
             raise Fail("Give at least one seed, for example seeds=range(10).")
-        info = student.call("info", label="Reading your agent")
-        if info is None:
-            raise NotDone(f"{self.exercise} isn't done yet: there is no trained agent (`agent` is None). Finish "
-                       "Exercises 1 to 4, run their cells, "
-                       "then the training cell above (it makes `agent` and trains it), then this test.")
-        if not info.get("is_instance"):
-            raise Fail("`agent` should be the agent the training cell made from your MountainCarAgent class. "
-                       "Run the training cell again, then this test.")
+        info = trained_agent_info(student, self.exercise, "Exercises 1 to 4", "MountainCarAgent")
         boxes, table = info.get("boxes"), info.get("table")
         if type(boxes) is not int or boxes < 1:
             raise Fail(f"agent.boxes is {shown(boxes)}; store the number of boxes in __init__: self.boxes = boxes.")
