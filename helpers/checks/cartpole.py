@@ -15,27 +15,18 @@ helpers.checks.CheckFailed: When the pole leaned left (angle -0.05) your agent p
 
 from __future__ import annotations
 
-from helpers.checks.client import judged, run_check
+from helpers.checks.client import judged, run_agent_check, run_check
 
 ENV_ID = "CartPole-v1"
 SOLVED = 475  # CartPole-v1's official "solved" average score
 BETTER_THAN_LEANING = 150  # the pole-angle agent averages about 40
 
 
-def _agent(agent_class):
-    return {"agent_class": agent_class}
-
-
-def _name(agent_class) -> str:
-    return str(getattr(agent_class, "__name__", type(agent_class).__name__))
-
-
 @judged
 def check_random_agent(agent_class, *, seeds=range(3), exercise="Exercise 1") -> None:
     """The agent must return valid actions, both of them, chosen by chance (not by the state, not in turns)."""
     __tracebackhide__ = True
-    run_check("cartpole.RandomAgent", {"seeds": list(seeds), "agent_name": _name(agent_class)},
-              _agent(agent_class), exercise)
+    run_agent_check("cartpole.RandomAgent", agent_class, {"seeds": list(seeds)}, exercise)
 
 
 @judged
@@ -52,20 +43,18 @@ def check_play_game(play_game, *, seeds=(0, 1), rewards="cartpole", exercise="Ex
 def check_leaning_agent(agent_class, *, angles=(0.05, -0.05, 0.15, -0.15), exercise="Exercise 1") -> None:
     """The agent must push the way the pole leans (at exactly 0 either push counts)."""
     __tracebackhide__ = True
-    run_check("cartpole.LeaningAgent", {"angles": [float(a) for a in angles], "agent_name": _name(agent_class)},
-              _agent(agent_class), exercise)
+    run_agent_check("cartpole.LeaningAgent", agent_class, {"angles": [float(a) for a in angles]}, exercise)
 
 
 @judged
 def check_better_agent(agent_class, *, seeds=range(10), target=BETTER_THAN_LEANING, exercise="Exercise 2") -> None:
     """The agent's average score over the seeded games must reach ``target``."""
     __tracebackhide__ = True
-    run_check("cartpole.BetterAgent", {"seeds": list(seeds), "target": target, "agent_name": _name(agent_class)},
-              _agent(agent_class), exercise)
+    run_agent_check("cartpole.BetterAgent", agent_class, {"seeds": list(seeds), "target": target}, exercise)
 
 
 @judged
 def check_solved(agent_class, *, seeds=range(10), exercise="Exercise 2") -> None:
     """CartPole counts as solved at an average of 475 or more over the seeded games."""
     __tracebackhide__ = True
-    run_check("cartpole.Solved", {"seeds": list(seeds), "agent_name": _name(agent_class)}, _agent(agent_class), exercise)
+    run_agent_check("cartpole.Solved", agent_class, {"seeds": list(seeds)}, exercise)

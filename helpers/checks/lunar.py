@@ -21,7 +21,7 @@ import sys
 import numpy as np
 
 from helpers.checks import CheckFailed
-from helpers.checks.client import judged, run_check
+from helpers.checks.client import judged, run_agent_check, run_check
 from helpers.checks.mountaincar import check_to_box
 from helpers.checks.mountaincar_q import agent_adapters, greedy_actor, trained_info
 from helpers.checks.qlearning import q_update_adapter
@@ -38,10 +38,6 @@ POSITIVE = 0
 TRAINED_TARGET = -100
 # The agent's settings while its parts are checked (the trained agent uses the lesson's own).
 PART_SETTINGS = dict(learning_rate=0.5, discount=0.99, epsilon=1.0, epsilon_decay=0.9, epsilon_min=0.0)
-
-
-def _name(agent_class) -> str:
-    return str(getattr(agent_class, "__name__", type(agent_class).__name__))
 
 
 class HeuristicNotAllowed(Exception):
@@ -83,8 +79,7 @@ def _heuristic_refuses(agent_class):
 
 def _pilot(task, agent_class, seeds, exercise):
     with _heuristic_refuses(agent_class):
-        run_check(task, {"seeds": [int(s) for s in seeds], "agent_name": _name(agent_class)},
-                  {"agent_class": agent_class}, exercise)
+        run_agent_check(task, agent_class, {"seeds": [int(s) for s in seeds]}, exercise)
 
 
 @judged

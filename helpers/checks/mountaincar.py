@@ -15,42 +15,31 @@ helpers.checks.CheckFailed: Your agent chose 2 (accelerate right) every time in 
 
 from __future__ import annotations
 
-from helpers.checks.client import judged, run_check
+from helpers.checks.client import judged, run_agent_check, run_check
 
 DISCRETE_ID = "MountainCar-v0"
 CONTINUOUS_ID = "MountainCarContinuous-v0"
-
-
-def _agent(agent_class):
-    return {"agent_class": agent_class}
-
-
-def _name(agent_class) -> str:
-    return str(getattr(agent_class, "__name__", type(agent_class).__name__))
 
 
 @judged
 def check_random_agent(agent_class, *, seeds=range(2), exercise="Exercise 1") -> None:
     """MountainCar-v0: valid actions (0, 1 or 2), all three of them, chosen by chance."""
     __tracebackhide__ = True
-    run_check("mountaincar.RandomDiscrete", {"seeds": list(seeds), "agent_name": _name(agent_class)},
-              _agent(agent_class), exercise)
+    run_agent_check("mountaincar.RandomDiscrete", agent_class, {"seeds": list(seeds)}, exercise)
 
 
 @judged
 def check_continuous_random_agent(agent_class, *, seeds=range(1), exercise="Exercise 2") -> None:
     """MountainCarContinuous-v0: one decimal number from -1 to 1 in a list, spread out, chosen by chance."""
     __tracebackhide__ = True
-    run_check("mountaincar.RandomContinuous", {"seeds": list(seeds), "agent_name": _name(agent_class)},
-              _agent(agent_class), exercise)
+    run_agent_check("mountaincar.RandomContinuous", agent_class, {"seeds": list(seeds)}, exercise)
 
 
 @judged
 def check_swing_agent(agent_class, *, seeds=range(10), exercise="Exercise 3") -> None:
     """MountainCar-v0: the car must reach the flag within 200 steps in every seeded game."""
     __tracebackhide__ = True
-    run_check("mountaincar.SwingAgent", {"seeds": [int(s) for s in seeds], "agent_name": _name(agent_class)},
-              _agent(agent_class), exercise)
+    run_agent_check("mountaincar.SwingAgent", agent_class, {"seeds": [int(s) for s in seeds]}, exercise)
 
 
 @judged
