@@ -2,7 +2,8 @@
 
 The judge checks every action itself (:class:`judge.agents.Actions`) before a game gets it, so
 Gymnasium's wrappers would only check it again; without them a game is several times faster.
-Also what the CartPole lessons share: its actions, and playing many games side by side.
+Also what the CartPole lessons share: its actions, playing many games side by side, and the check
+of an average score.
 """
 
 from __future__ import annotations
@@ -11,6 +12,7 @@ from gymnasium.spaces import Box, Discrete
 
 from helpers.checks.cartpole import BETTER_THAN_LEANING, SOLVED
 from judge.agents import Actions
+from judge.toolkit import Fail, Task
 
 CARTPOLE_ACTIONS = Actions(Discrete(2), {0: "push left", 1: "push right"})
 MOUNTAIN_CAR_ACTIONS = Actions(Discrete(3), {0: "accelerate left", 1: "don't accelerate", 2: "accelerate right"})
@@ -80,5 +82,36 @@ def play_side_by_side(choose, seeds) -> list[float]:
     return totals
 
 
-__all__ = ["BETTER_THAN_LEANING", "CARTPOLE_ACTIONS", "CONTINUOUS_CAR_ACTIONS", "Game", "MOUNTAIN_CAR_ACTIONS",
+class CartPoleAverage(Task):
+    """The average score of the games on the test cell's seeds, played side by side, reaches ``target``
+    (or the test cell's ``target``, if that is more: a test may ask for more, never for less).
+
+    A lesson gives :meth:`player` (the ``choose`` of :func:`play_side_by_side`), ``too_low`` and
+    ``praise`` (with ``{mean}``, ``{games}``, ``{worst}``, ``{best}`` and ``{target}``), and may add
+    words to a score that is too low with :meth:`also`.
+    """
+
+    target = 0
+    too_low = praise = ""
+
+    def player(self, student, seeds):
+        raise NotImplementedError
+
+    def also(self, student) -> str:
+        return ""
+
+    def run(self, student):
+        seeds = [int(s) for s in self.params.get("seeds", range(10))]
+        if not seeds:
+            raise Fail("This check needs at least one seed.")
+        scores = play_side_by_side(self.player(student, seeds), seeds)
+        asked = self.params.get("target")
+        facts = dict(mean=sum(scores) / len(scores), games=len(scores), worst=min(scores), best=max(scores),
+                     target=max(asked if type(asked) in (int, float) else 0, self.target))
+        if facts["mean"] < facts["target"]:
+            raise Fail(self.too_low.format(**facts) + self.also(student))
+        return self.praise.format(**facts)
+
+
+__all__ = ["BETTER_THAN_LEANING", "CartPoleAverage", "CARTPOLE_ACTIONS", "CONTINUOUS_CAR_ACTIONS", "Game", "MOUNTAIN_CAR_ACTIONS",
            "SOLVED", "cartpole", "mountain_car", "play_side_by_side"]

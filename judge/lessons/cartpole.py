@@ -13,7 +13,7 @@ import math
 import numpy as np
 
 from judge.agents import Agent, float32_state
-from judge.games import BETTER_THAN_LEANING, CARTPOLE_ACTIONS, SOLVED, cartpole, play_side_by_side
+from judge.games import BETTER_THAN_LEANING, CARTPOLE_ACTIONS, SOLVED, CartPoleAverage, cartpole
 from judge.toolkit import Fail, Lent, Task, plain_number
 
 ENV_ID = "CartPole-v1"
@@ -237,14 +237,8 @@ class LeaningAgent(Task):
         return "Your agent pushes the way the pole leans."
 
 
-class _Average(Task):
-    target = 0
-    too_low = praise = ""
-
-    def run(self, student):
-        seeds = [int(s) for s in self.params.get("seeds", range(10))]
-        if not seeds:
-            raise Fail("This check needs at least one seed.")
+class _Average(CartPoleAverage):
+    def player(self, student, seeds):
         agents = [_agent(self, student) for _ in seeds]  # a fresh agent for each game
 
         def choose(asked):
@@ -252,30 +246,18 @@ class _Average(Task):
                                         "get_action", label="get_action")
             return [agents[0].check(action) for action in actions]
 
-        scores = play_side_by_side(choose, seeds)
-        facts = dict(mean=sum(scores) / len(scores), games=len(scores), worst=min(scores), best=max(scores),
-                     target=self.target_value())
-        if facts["mean"] < facts["target"]:
-            raise Fail(self.too_low.format(**facts))
-        return self.praise.format(**facts)
-
-    def target_value(self):
-        return self.target
+        return choose
 
 
 class BetterAgent(_Average):
     """The agent's average score over the seeded games reaches the target (150 unless set)."""
 
     name = "cartpole.BetterAgent"
+    target = BETTER_THAN_LEANING
     too_low = ("Your agent averaged {mean:.1f} over {games} games (worst {worst:g}, best {best:g}); it needs "
                "{target} or more. Hint: the angle tells you where the pole is; which number in the state "
                "tells you where it is going?")
     praise = "Your agent averaged {mean:.1f} over {games} games (target {target})."
-
-    def target_value(self):
-        # a test may ask for more, never for less (the kernel sends the parameters)
-        target = self.params.get("target")
-        return max(target if type(target) in (int, float) else 0, BETTER_THAN_LEANING)
 
 
 class Solved(_Average):

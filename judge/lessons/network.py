@@ -12,7 +12,7 @@ import math
 
 import numpy as np
 
-from judge.games import BETTER_THAN_LEANING, CARTPOLE_ACTIONS, SOLVED, play_side_by_side
+from judge.games import BETTER_THAN_LEANING, CARTPOLE_ACTIONS, SOLVED, CartPoleAverage
 from judge.toolkit import Fail, Task
 SHAPES = {"hidden": (8, 4), "output": (8,)}
 STATE_LIMITS = np.array([2.0, 1.5, 0.2, 2.0])  # typical sizes of CartPole's four numbers
@@ -371,51 +371,34 @@ BLIND_CAUSES = {
 }
 
 
-class _Average(Task):
-    target = 0
-    too_low = praise = ""
-
-    def run(self, student):
+class _Average(CartPoleAverage):
+    def player(self, student, seeds):
         def act_many(asked):
             return _network_actions(student, asked)
 
-        seeds = [int(s) for s in self.params.get("seeds", range(10))]
-        if not seeds:
-            raise Fail("This check needs at least one seed.")
         changes, choices = angular_velocity_probe(lambda state: act_many([(0, state)])[0], seeds[0])
         if changes == 0 and choices > 1:
             raise Fail(BLIND_MESSAGE.format(states=PROBE_STATES, low=min(PROBE_SPEEDS), high=max(PROBE_SPEEDS),
                                             cause=BLIND_CAUSES[_zero_column(student, 3)]))
-        scores = play_side_by_side(act_many, seeds)
-        facts = dict(mean=sum(scores) / len(scores), games=len(scores), worst=min(scores), best=max(scores),
-                     target=self.target_value())
-        if facts["mean"] < facts["target"]:
-            message = self.too_low.format(**facts)
-            blind = _ignored_inputs(student)
-            if "the angular velocity (state[3])" in blind:
-                message += (" Your network's weights from the angular velocity (column 4 of weights['hidden']) "
-                            "are all 0, so it cannot see where the pole is going: let hill climbing change them too.")
-            elif blind:
-                message += f" Your network's weights from {blind[0]} are all 0, so it cannot see it."
-            raise Fail(message)
-        return self.praise.format(**facts)
+        return act_many
 
-    def target_value(self):
-        return self.target
+    def also(self, student) -> str:
+        blind = _ignored_inputs(student)
+        if "the angular velocity (state[3])" in blind:
+            return (" Your network's weights from the angular velocity (column 4 of weights['hidden']) "
+                    "are all 0, so it cannot see where the pole is going: let hill climbing change them too.")
+        return f" Your network's weights from {blind[0]} are all 0, so it cannot see it." if blind else ""
 
 
 class Agent(_Average):
     """The network's average over the seeded games reaches the target (150 unless a test asks for more)."""
 
     name = "network.Agent"
+    target = BETTER_THAN_LEANING
     too_low = ("Your network averaged {mean:.1f} over {games} games (worst {worst:g}, best {best:g}); it needs "
                "{target} or more. Train it for more rounds, or try another noise size, and look at its learning "
                "curve: does the best score still go up at the end?")
     praise = "Your network averaged {mean:.1f} over {games} games it never trained on (target {target})."
-
-    def target_value(self):
-        target = self.params.get("target")
-        return max(target if type(target) in (int, float) else 0, BETTER_THAN_LEANING)
 
 
 class Solved(_Average):
