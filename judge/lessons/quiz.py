@@ -138,8 +138,8 @@ def _report(mistakes: list[str], total: int, noun: str) -> None:
 class Labels:
     """An exercise that gives a word to each question of ``table`` (question -> (right word, clue)).
 
-    ``why_not`` says why a wrong word does not fit; ``odd(question, answer, clue)`` may name an
-    answer that is none of the words before it is read.
+    ``why_not`` says why a wrong word does not fit; ``odd(question, answer, clue)`` gives the words
+    for a known confusion that is none of the allowed words ("deep learning"), else None.
     """
 
     name: str  # the dictionary's name in the exercise cell
@@ -209,8 +209,8 @@ def _deep_learning(name, answer, why) -> str | None:
     return None
 
 
-LEARNING_KINDS = Labels("learning_kinds", _SCENARIOS, KINDS, "the kind of learning", KIND_ALIASES, _WHY_NOT, repr,
-                        "answers", odd=_deep_learning)
+LEARNING_KINDS = Labels("learning_kinds", _SCENARIOS, KINDS, what="the kind of learning", aliases=KIND_ALIASES,
+                        why_not=_WHY_NOT, question=repr, noun="answers", odd=_deep_learning)
 
 
 class LearningKinds(Task):
@@ -314,8 +314,8 @@ _FIT_NEEDS = {
 }
 
 
-FIT_LABELS = Labels("fit_labels", _CURVES, FITS, "the fit", FIT_ALIASES, _FIT_NEEDS, lambda degree: f"degree {degree}",
-                    "labels")
+FIT_LABELS = Labels("fit_labels", _CURVES, FITS, what="the fit", aliases=FIT_ALIASES, why_not=_FIT_NEEDS,
+                    question=lambda degree: f"degree {degree}", noun="labels")
 
 
 class FitLabels(Task):
