@@ -28,9 +28,10 @@ def find_lessons():
     return sorted(d.name for d in SOLUTIONS.iterdir() if (d / f"{d.name}.ipynb").is_file())
 
 
-# What makes a test take minutes besides nbgrader and notebook runs (marked slow in their files):
-# Chromium (a fixture that starts it, or the test asks for it itself) and the book's build.
-SLOW_FIXTURES = {"browser", "lab", "site", "page", "server"}
+# What makes a test take minutes besides the notebook and class runs marked slow in their files:
+# Chromium (a fixture that starts it, or the test asks for it itself), the book's build, and the
+# real nbgrader command.
+SLOW_FIXTURES = {"browser", "lab", "site", "page", "server", "nbgrader"}
 
 
 def is_slow(item) -> bool:
