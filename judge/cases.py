@@ -118,7 +118,7 @@ class FunctionCases:
     def _judge(self, answer, case: Case, messages: list[str], cases, answers) -> None:
         if self.right(answer, case):
             return
-        mistake = which_mistake(zip(cases, answers), self.mistakes, self.same) if self.mistakes else None
+        mistake = which_mistake(list(zip(cases, answers)), self.mistakes, self.same) if self.mistakes else None
         message = self.named(mistake, answer, case) if mistake else self.wrong(answer, case)
         if self.report is None:
             raise Fail(message)

@@ -101,3 +101,12 @@ def test_a_stub_and_a_crash_are_the_sessions_sentences_with_the_case_hint():
 def test_an_exercise_hint_serves_cases_without_their_own():
     exercise = FunctionCases("double", hint="Double means times two.", wrong=lambda got, case: "")
     assert "). Double means times two. Fix that error" in verdict(exercise, lambda x: x.double())["message"]
+
+
+def test_each_usual_mistake_is_tried_on_every_case():
+    # The first mistake agrees with the first two answers only; the second gives all three.
+    exercise = FunctionCases("double", ask_all_first=True, mistakes={"squared": lambda x: x * x if x < 5 else -1,
+                                                                     "cubed": lambda x: x ** 3 if x else 0},
+                             named=lambda mistake, got, case: mistake, wrong=lambda got, case: "none")
+    cases = [Case((0,), 0), Case((1,), 2), Case((5,), 10)]
+    assert verdict(exercise, lambda x: x ** 3, cases)["message"] == "cubed"
