@@ -17,6 +17,7 @@ from nbmake_solutions import SolutionRun
 
 REPO = Path(__file__).resolve().parent.parent
 SOLUTIONS = REPO / "solutions"
+TESTS = REPO / "tests"
 # What nbgrader skips when it copies a lesson folder (.ipynb_checkpoints, __pycache__, ...).
 IGNORED = tuple(CourseDirectory.class_traits()["ignore"].default())
 
@@ -41,12 +42,17 @@ def is_slow(item) -> bool:
 
 
 def pytest_collection_modifyitems(config, items):
-    """Marks the browser and book tests slow, so that `pytest -m "not slow"` is the quick tier, and
-    gives nbmake's runs of solutions/ the course's checks of what they print (nbmake_solutions.py)."""
+    """Marks the browser, book and nbgrader tests slow, so that `pytest -m "not slow"` is the quick
+    tier, and gives nbmake's runs of solutions/ the course's checks of what they print."""
     for index, item in enumerate(items):
         if getattr(item, "nbmake", False) and SOLUTIONS in item.path.parents:
             items[index] = item = SolutionRun.from_parent(item.parent, filename=item.filename)
             item.add_marker(pytest.mark.slow)
+        elif TESTS in item.path.parents:
+            # Under `-n 2 --dist loadgroup` (the test command) one worker runs the solution notebooks
+            # while the other runs all of tests/ in order, as without xdist: the time limits of the
+            # nbgrader and browser tests were set for one test at a time.
+            item.add_marker(pytest.mark.xdist_group("tests"))
         if is_slow(item):
             item.add_marker(pytest.mark.slow)
 
