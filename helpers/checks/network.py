@@ -22,6 +22,7 @@ import numpy as np
 from helpers.checks import CheckFailed, not_done_message
 from helpers.checks.cartpole import BETTER_THAN_LEANING
 from helpers.checks.client import judged, run_check
+from helpers.checks.wire import NOT_PLAIN
 
 # The tiers are CartPole's (helpers.checks.cartpole); how often a correct network misses one:
 # benchmarks/README.md, "Lesson 05".
@@ -48,13 +49,13 @@ def _returned(value):
 
 def _plain_weights(weights):
     if not isinstance(weights, dict):
-        return {"__kind__": type(weights).__name__}
+        return {NOT_PLAIN: type(weights).__name__}
     out = {}
     for name, value in weights.items():
         try:
             out[str(name)] = np.asarray(value, dtype=float).tolist()
         except (TypeError, ValueError):
-            out[str(name)] = {"__kind__": type(value).__name__}
+            out[str(name)] = {NOT_PLAIN: type(value).__name__}
     return out
 
 
