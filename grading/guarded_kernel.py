@@ -142,7 +142,7 @@ class GuardedKernel:
             "seatbelt": self.seatbelt,
             "keep_notebook_dir": self._keep_notebook_dir,
         }
-        return self._kernel_call(f"__import__('grading.kernel_guard').grading.kernel_guard.install({settings!r})")
+        return self._kernel_call(f"__import__('grading.kernel_guard').kernel_guard.install({settings!r})")
 
     # -- starting and replacing the kernel --------------------------------------------------------------------
     def _start_session(self, nb) -> bool:
