@@ -20,7 +20,9 @@ An agent class that takes the lesson's settings as keywords (the Q-learning less
 from __future__ import annotations
 
 import numpy as np
+from gymnasium.spaces import Discrete
 
+from helpers.spaces import action_problem, describe_box, describe_discrete
 from judge.toolkit import Fail, Handle, NotDone, StudentError, Task, close, shown
 
 
@@ -52,8 +54,6 @@ class Actions:
             problem = self.other(action)
             if problem:
                 return problem
-        from helpers.spaces import action_problem
-
         problem = action_problem(action, self.space, self.names or None)
         if problem is None and self.fallback is not None:
             return self.fallback(action)
@@ -62,10 +62,6 @@ class Actions:
     def _wants(self) -> str:
         if self.wants:
             return self.wants
-        from gymnasium.spaces import Discrete
-
-        from helpers.spaces import describe_box, describe_discrete
-
         if isinstance(self.space, Discrete):
             return describe_discrete(self.space, self.names)
         return describe_box(self.space)
