@@ -14,6 +14,7 @@ from helpers.checks.cartpole import BETTER_THAN_LEANING, SOLVED
 from judge.agents import Actions
 from judge.toolkit import Fail, Task
 
+MOUNTAIN_CAR_STEPS = 200  # MountainCar-v0's steps per game
 CARTPOLE_ACTIONS = Actions(Discrete(2), {0: "push left", 1: "push right"})
 MOUNTAIN_CAR_ACTIONS = Actions(Discrete(3), {0: "accelerate left", 1: "don't accelerate", 2: "accelerate right"})
 
@@ -50,7 +51,7 @@ def cartpole() -> Game:
     return Game(CartPoleEnv(), 500)  # CartPole-v1's time limit
 
 
-def mountain_car(continuous: bool = False, limit: int = 200) -> Game:
+def mountain_car(continuous: bool = False, limit: int = MOUNTAIN_CAR_STEPS) -> Game:
     """MountainCar-v0 (200 steps a game), or MountainCarContinuous-v0 with the given limit."""
     if continuous:
         from gymnasium.envs.classic_control.continuous_mountain_car import Continuous_MountainCarEnv as Env
@@ -113,5 +114,5 @@ class CartPoleAverage(Task):
         return self.praise.format(**facts)
 
 
-__all__ = ["BETTER_THAN_LEANING", "CartPoleAverage", "CARTPOLE_ACTIONS", "CONTINUOUS_CAR_ACTIONS", "Game", "MOUNTAIN_CAR_ACTIONS",
-           "SOLVED", "cartpole", "mountain_car", "play_side_by_side"]
+__all__ = ["BETTER_THAN_LEANING", "CARTPOLE_ACTIONS", "CONTINUOUS_CAR_ACTIONS", "CartPoleAverage", "Game",
+           "MOUNTAIN_CAR_ACTIONS", "MOUNTAIN_CAR_STEPS", "SOLVED", "cartpole", "mountain_car", "play_side_by_side"]

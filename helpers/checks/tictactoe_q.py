@@ -27,7 +27,6 @@ from helpers.episodes import Experience, greedy
 
 # The settings the agent class is made with in Exercise 3 (the lesson's defaults).
 AGENT_SETTINGS = dict(learning_rate=0.5, discount=0.9, epsilon=1.0, epsilon_decay=0.999, epsilon_min=0.05)
-AGENT_PARAMETERS = ("learning_rate", "discount", "epsilon", "epsilon_decay", "epsilon_min", "seed")
 ROWS = 3 ** 9  # one row of the q-table for every board
 
 def _board(cells) -> np.ndarray:

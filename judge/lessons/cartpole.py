@@ -12,11 +12,11 @@ import math
 
 import numpy as np
 
+from helpers.checks.cartpole import ENV_ID
 from judge.agents import Agent, float32_state
 from judge.games import BETTER_THAN_LEANING, CARTPOLE_ACTIONS, SOLVED, CartPoleAverage, cartpole
 from judge.toolkit import Fail, Lent, Task, plain_number
 
-ENV_ID = "CartPole-v1"
 REFUSED = "Your agent chose an action CartPole does not accept: {problem}"
 
 

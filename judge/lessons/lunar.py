@@ -13,16 +13,15 @@ import itertools
 import numpy as np
 from gymnasium.spaces import Discrete
 
-from helpers.checks.lunar import BETTER_THAN_RANDOM, MAX_ROWS, PART_SETTINGS, POSITIVE, SOLVED, TRAINED_TARGET
+from helpers.checks.lunar import BETTER_THAN_RANDOM, ENV_ID, MAX_ROWS, PART_SETTINGS, POSITIVE, SOLVED, TRAINED_TARGET
+from helpers.checks.qlearning import AGENT_PARAMETERS
 from judge.agents import (NOTHING_LEARNED, USES_EARLIER_EXERCISES, Actions, Agent,
                           check_first_step, check_greediness, check_seeded, first_not_followed,
                           trained_agent_info)
 from judge.qupdate import QUpdateCheck, random_cases
 from judge.toolkit import Fail, Task, close, shown
 
-ENV_ID = "LunarLander-v3"
 ACTIONS = {0: "do nothing", 1: "fire the left engine", 2: "fire the main engine", 3: "fire the right engine"}
-_PARAMETERS = ("learning_rate", "discount", "epsilon", "epsilon_decay", "epsilon_min", "seed")
 
 
 def _game():
@@ -199,7 +198,7 @@ def _engine(action, state) -> int:
 
 
 def _new_lander(student, settings) -> Agent:
-    return Agent.made_with_settings(student, settings, parameters=_PARAMETERS, callable_hint=False,
+    return Agent.made_with_settings(student, settings, parameters=AGENT_PARAMETERS, callable_hint=False,
                                     example="check_lander_agent(LanderAgent, state_of)", check=_engine, via="act")
 
 

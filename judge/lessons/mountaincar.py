@@ -11,13 +11,11 @@ import math
 
 import numpy as np
 
+from helpers.checks.mountaincar import CONTINUOUS_ID, DISCRETE_ID
 from judge.agents import Agent
-from judge.games import CONTINUOUS_CAR_ACTIONS, MOUNTAIN_CAR_ACTIONS, mountain_car
+from judge.games import CONTINUOUS_CAR_ACTIONS, MOUNTAIN_CAR_ACTIONS, MOUNTAIN_CAR_STEPS, mountain_car
 from judge.toolkit import Fail, Task
 
-DISCRETE_ID = "MountainCar-v0"
-CONTINUOUS_ID = "MountainCarContinuous-v0"
-TIME_LIMIT = 200  # MountainCar-v0's steps per game
 FLAG = 0.5  # the goal position
 _NAMES = MOUNTAIN_CAR_ACTIONS.names
 _LIMITS = np.array([[-1.2, -0.07], [0.6, 0.07]])  # the lowest and highest position and velocity
@@ -176,8 +174,8 @@ class SwingAgent(Task):
             seed, furthest = missed[0]
             reached = len(seeds) - len(missed)
             message = (f"Your car reached the flag in {reached} of {len(seeds)} games. With seed {seed} it ran out of "
-                       f"time after {TIME_LIMIT} steps; the furthest right it got was {furthest:.2f} (the flag is "
-                       f"at {FLAG}).")
+                       f"time after {MOUNTAIN_CAR_STEPS} steps; the furthest right it got was {furthest:.2f} (the flag "
+                       f"is at {FLAG}).")
             raise Fail(f"{message} {self._diagnose(agent)}")
         return (f"Your car reached the flag in all {len(seeds)} games, in {np.mean(steps):.0f} steps on average "
                 f"(fastest {min(steps)}, slowest {max(steps)}).")

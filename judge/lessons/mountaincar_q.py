@@ -20,7 +20,6 @@ from judge.toolkit import Fail, Task, close, shown
 # Mountain Car's observation bounds, as Gymnasium stores them (float32).
 LOW = np.array([-1.2, -0.07], dtype=np.float32).astype(float)
 HIGH = np.array([0.6, 0.07], dtype=np.float32).astype(float)
-TIME_LIMIT = 200
 
 
 def box(value: float, low: float, high: float, boxes: int) -> int:

@@ -12,9 +12,9 @@ import math
 
 import numpy as np
 
+from helpers.checks.network import SHAPES
 from judge.games import BETTER_THAN_LEANING, CARTPOLE_ACTIONS, SOLVED, CartPoleAverage
 from judge.toolkit import Fail, Task
-SHAPES = {"hidden": (8, 4), "output": (8,)}
 STATE_LIMITS = np.array([2.0, 1.5, 0.2, 2.0])  # typical sizes of CartPole's four numbers
 
 

@@ -9,7 +9,8 @@ from __future__ import annotations
 
 import numpy as np
 
-from helpers.checks.tictactoe_q import AGENT_PARAMETERS, AGENT_SETTINGS, ROWS
+from helpers.checks.qlearning import AGENT_PARAMETERS
+from helpers.checks.tictactoe_q import AGENT_SETTINGS, ROWS
 from judge.agents import Agent
 from judge.toolkit import Fail, Task, close, shown
 from helpers.envs.tictactoe import TicTacToeEnv, _SWAP, board_index
