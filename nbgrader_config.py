@@ -88,7 +88,7 @@ c.Autograde.sanitize_preprocessors = [
 # Running the notebook and scoring it.
 c.Autograde.autograde_preprocessors = [
     "grading.execute.GuardedExecute",               # runs every cell with the limits above and the kernel guard
-    "grading.score.ScoreTestsByTheirChecks",        # a test scores by its check, not by a value it displayed
+    "grading.score.ScoreTestsByTheirChecks",        # a test scores by its check (not a value it showed, nor a warning)
     "nbgrader.preprocessors.IgnorePattern",         # off (c.IgnorePattern.enabled): drops stderr lines that match
     "nbconvert.preprocessors.ClearMetadataPreprocessor",  # off (c.ClearMetadataPreprocessor.enabled)
     "nbgrader.preprocessors.LimitOutput",           # at most 1000 lines of output and 100 of a traceback per cell
