@@ -156,6 +156,22 @@ def test_in_jupyter_a_failed_check_shows_its_block_and_no_traceback():
         run("from helpers.checks import check\ncheck(False, 'your agent pushed left')", allow_errors=False)
 
 
+@pytest.mark.slow
+def test_in_jupyter_the_judges_verdict_decides_between_not_done_and_not_right():
+    nb = run(
+        "from helpers.checks.qlearning import check_decay_epsilon\n"
+        "def decay_epsilon(epsilon, epsilon_decay, epsilon_min):\n    raise NotImplementedError()\n"
+        "check_decay_epsilon(decay_epsilon)",
+        "from helpers.checks.mountaincar_q import check_trained_agent\ncheck_trained_agent(None, object)",
+        "def decay_epsilon(epsilon, epsilon_decay, epsilon_min):\n    return 1 / 0\n"
+        "check_decay_epsilon(decay_epsilon)",
+    )
+    heads = [ANSI.sub("", errors(cell)[0].traceback[0]) for cell in nb.cells]
+    assert heads == ["⏳ Exercise 3 is not done yet (CheckFailed)",  # the stub (the judge's notdone verdict)
+                     "⏳ Exercise 4 is not done yet (CheckFailed)",  # no trained agent (the lesson's own words)
+                     "❌ Exercise 3 is not right yet (CheckFailed)"]  # a crash
+
+
 @pytest.fixture
 def shell():
     """A real IPython shell, as a notebook's kernel has one."""
