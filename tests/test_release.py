@@ -18,6 +18,8 @@ import pytest
 from nbclient import NotebookClient
 from nbgrader.coursedir import CourseDirectory
 
+from nbmake_solutions import describe, is_test_cell, nbgrader_meta
+
 REPO = Path(__file__).resolve().parent.parent
 SOLUTIONS, NOTEBOOKS = REPO / "solutions", REPO / "notebooks"
 IGNORED = tuple(CourseDirectory.class_traits()["ignore"].default())  # .ipynb_checkpoints, ...
@@ -37,20 +39,6 @@ GRADE_ID = re.compile(r"[a-z0-9]+(?:[-_][a-z0-9]+)*")
 RANDOM_GRADE_ID = re.compile(r"cell-[0-9a-f]{8,}")
 REGENERATE = "nbgrader generate_assignment {lesson} --force"  # run from the repository root
 CELL_TIMEOUT = 600  # seconds; a guard against a hung kernel, not a speed target
-
-
-def nbgrader_meta(cell):
-    return cell.metadata.get("nbgrader", {})
-
-
-def is_test_cell(cell):
-    meta = nbgrader_meta(cell)
-    return cell.cell_type == "code" and meta.get("grade") and not meta.get("solution")
-
-
-def describe(cell):
-    name = nbgrader_meta(cell).get("grade_id") or (cell.source.strip().splitlines() or ["(empty)"])[0][:60]
-    return f"cell {name!r}"
 
 
 def ignored(name):
