@@ -103,9 +103,10 @@ class Agent:
         return agent
 
     @classmethod
-    def made_with_settings(cls, student, settings: dict, *, parameters, example: str, callable_hint: bool = True,
-                           **options) -> "Agent":
-        """``agent_class(**settings)``; ``example`` is the checker's call the words use (``check_x(MyAgent)``).
+    def made_with_settings(cls, student, settings: dict, *, parameters, example: str, name: str = "",
+                           callable_hint: bool = True, **options) -> "Agent":
+        """``agent_class(**settings)``; ``example`` is the checker's call the words use (``check_x(MyAgent)``),
+        ``name`` the class's name (the test cell's ``agent_name``), which names the call in a crash.
 
         A crash says what the usual mistakes mean: the class's __init__ does not take the lesson's
         keywords (``parameters``), or (with ``callable_hint``) the test was given an agent, not its class.
@@ -120,7 +121,8 @@ class Agent:
                         "__init__ line as the exercise gives it.")
             return ""
 
-        handle = student.call("agent_class", label="Making your agent", hint=hint, **settings)
+        label = f"{name}(...)" if name else "Making your agent"
+        handle = student.call("agent_class", label=label, hint=hint, **settings)
         if not isinstance(handle, Handle):
             raise Fail(f"Give the class itself, e.g. {example} without brackets.")
         return cls(student, handle, **options)

@@ -326,12 +326,16 @@ def run_check(task: str, params: dict, objects: dict, exercise: str) -> None:
     raise _crash(message)
 
 
+def class_name(agent_class) -> str:
+    """The name of the student's class (or of an object's class), for the judge's words."""
+    return str(getattr(agent_class, "__name__", type(agent_class).__name__))
+
+
 def run_agent_check(task: str, agent_class, params: dict, exercise: str) -> None:
     """:func:`run_check` for an agent class that the judge makes with a game of its own; the class's
     name goes with ``params`` (as ``agent_name``), for the judge's words."""
     __tracebackhide__ = True
-    name = str(getattr(agent_class, "__name__", type(agent_class).__name__))
-    run_check(task, {**params, "agent_name": name}, {"agent_class": agent_class}, exercise)
+    run_check(task, {**params, "agent_name": class_name(agent_class)}, {"agent_class": agent_class}, exercise)
 
 
 def _listed(params):

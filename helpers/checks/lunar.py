@@ -21,7 +21,7 @@ import sys
 import numpy as np
 
 from helpers.checks import CheckFailed
-from helpers.checks.client import judged, run_agent_check, run_check
+from helpers.checks.client import class_name, judged, run_agent_check, run_check
 from helpers.checks.mountaincar import check_to_box
 from helpers.checks.mountaincar_q import agent_adapters, greedy_actor, trained_info
 from helpers.checks.qlearning import q_update_adapter
@@ -169,7 +169,8 @@ def check_lander_agent(agent_class, state_of, to_box=None, chosen=None, *, seed:
         raise CheckFailed(f"{exercise} isn't done yet: CHOSEN is still None. Make it your list of (index, low, "
                           "high, boxes) and ROWS the product of your numbers of boxes, run their cell, then run "
                           "this test again.", exercise, not_done=True)
-    params = {"seed": int(seed), "chosen": None if chosen is None else _chosen(chosen)}
+    params = {"seed": int(seed), "chosen": None if chosen is None else _chosen(chosen),
+              "agent_name": class_name(agent_class)}
     run_check("lunar.LanderAgent", params,
               {**agent_adapters(agent_class), "table": _lander_table, "row": _lander_row,
                "state_of": _state_adapter(state_of)}, exercise)

@@ -18,7 +18,7 @@ from __future__ import annotations
 
 import numpy as np
 
-from helpers.checks.client import judged, run_check
+from helpers.checks.client import class_name, judged, run_check
 from helpers.checks.qlearning import q_update_adapter
 from helpers.checks.wire import plain_or_named
 from helpers.episodes import Experience, greedy
@@ -114,7 +114,8 @@ def greedy_actor(agent):
 def check_car_agent(agent_class, *, seed: int = 0, exercise: str = "Exercise 4") -> None:
     """Take a Mountain Car Q-learning agent class apart: its table, train, get_action, epsilon, seed."""
     __tracebackhide__ = True
-    run_check("mountaincar_q.CarAgent", {"seed": int(seed)}, agent_adapters(agent_class), exercise)
+    run_check("mountaincar_q.CarAgent", {"seed": int(seed), "agent_name": class_name(agent_class)},
+              agent_adapters(agent_class), exercise)
 
 
 @judged

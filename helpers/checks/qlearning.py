@@ -19,7 +19,7 @@ from __future__ import annotations
 
 import numpy as np
 
-from helpers.checks.client import judged, run_check
+from helpers.checks.client import class_name, judged, run_check
 from helpers.checks.wire import plain_or_named
 from helpers.episodes import Experience
 
@@ -137,5 +137,5 @@ def check_q_learning_agent(agent_class, *, seeds=range(3), games: int = GRADING_
     plays one greedy game with it, which must reach the goal.
     """
     __tracebackhide__ = True
-    run_check("qlearning.QLearningAgent", {"seeds": [int(s) for s in seeds], "games": int(games)},
-              agent_adapters(agent_class), exercise)
+    params = {"seeds": [int(s) for s in seeds], "games": int(games), "agent_name": class_name(agent_class)}
+    run_check("qlearning.QLearningAgent", params, agent_adapters(agent_class), exercise)

@@ -21,7 +21,7 @@ from __future__ import annotations
 import numpy as np
 
 from helpers.checks import CheckFailed
-from helpers.checks.client import judged, run_check
+from helpers.checks.client import class_name, judged, run_check
 from helpers.checks.wire import NOT_PLAIN, plain_or_named
 from helpers.episodes import Experience, greedy
 
@@ -96,7 +96,8 @@ def check_agent_class(agent_class, *, seed: int = 0, exercise: str = "Exercise 3
     only), choosing among legal moves only, epsilon decay and its seed.
     """
     __tracebackhide__ = True
-    run_check("tictactoe_q.AgentClass", {"seed": int(seed)}, agent_adapters(agent_class), exercise)
+    run_check("tictactoe_q.AgentClass", {"seed": int(seed), "agent_name": class_name(agent_class)},
+              agent_adapters(agent_class), exercise)
 
 
 @judged

@@ -197,8 +197,8 @@ def _engine(action, state) -> int:
     return action
 
 
-def _new_lander(student, settings) -> Agent:
-    return Agent.made_with_settings(student, settings, parameters=AGENT_PARAMETERS, callable_hint=False,
+def _new_lander(student, settings, name) -> Agent:
+    return Agent.made_with_settings(student, settings, parameters=AGENT_PARAMETERS, name=name, callable_hint=False,
                                     example="check_lander_agent(LanderAgent, state_of)", check=_engine, via="act")
 
 
@@ -306,7 +306,7 @@ class LanderAgent(Task):
         seed = int(self.params.get("seed", 0))
 
         def new(agent_seed=0):
-            return _new_lander(student, {**PART_SETTINGS, "seed": agent_seed})
+            return _new_lander(student, {**PART_SETTINGS, "seed": agent_seed}, self.params.get("agent_name"))
 
         def train(step):
             agent.train_on_observations(step, hint=ROW_HINT)

@@ -159,7 +159,7 @@ _COLUMN_HINT = ("The table has one column per action in self.actions {actions}: 
                 "self.actions.index(action).")
 
 
-def new_car(student, settings) -> Agent:
+def new_car(student, settings, name="") -> Agent:
     """One of the student's Mountain Car agents, asked through the lesson's adapters."""
     actions = tuple(settings.get("actions", (0, 1, 2, 3)))
 
@@ -171,7 +171,7 @@ def new_car(student, settings) -> Agent:
                        f"2 push right).{column}" + (" Did you forget to `return` it?" if got is None else ""))
         return got
 
-    return Agent.made_with_settings(student, settings, parameters=_PARAMETERS, callable_hint=False,
+    return Agent.made_with_settings(student, settings, parameters=_PARAMETERS, name=name, callable_hint=False,
                                     example="check_car_agent(MountainCarAgent)", check=check, via="act")
 
 
@@ -209,7 +209,7 @@ class CarAgent(Task):
         column_hint = {"IndexError": _COLUMN_HINT.format(actions=tuple(actions))}
 
         def new(seed=0):
-            return new_car(student, {"boxes": boxes, **PART_SETTINGS, "seed": seed})
+            return new_car(student, {"boxes": boxes, **PART_SETTINGS, "seed": seed}, self.params.get("agent_name"))
 
         def train(step):
             agent.train_on_observations(step, hint=column_hint)

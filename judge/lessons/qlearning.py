@@ -269,8 +269,8 @@ def _square_action(action, state) -> int:
     return action
 
 
-def _new_agent(student, settings) -> Agent:
-    return Agent.made_with_settings(student, settings, parameters=AGENT_PARAMETERS,
+def _new_agent(student, settings, name) -> Agent:
+    return Agent.made_with_settings(student, settings, parameters=AGENT_PARAMETERS, name=name,
                                     example="check_q_learning_agent(QLearningAgent)", check=_square_action,
                                     state=int, label="get_action({state})")
 
@@ -331,7 +331,7 @@ class QLearningAgent(Task):
         settings = dict(GRADING_SETTINGS)
 
         def new(seed):
-            return _new_agent(student, {**settings, "seed": seed})
+            return _new_agent(student, {**settings, "seed": seed}, self.params.get("agent_name"))
 
         agent = new(seeds[0])
         q = _q_table(agent)

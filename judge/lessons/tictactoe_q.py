@@ -160,9 +160,9 @@ def _move(got, board) -> int:
     return got
 
 
-def _new_agent(student, settings) -> Agent:
-    return Agent.made_with_settings(student, settings, parameters=AGENT_PARAMETERS, check=_move, via="action",
-                                    example="check_agent_class(TicTacToeAgent)", state=list,
+def _new_agent(student, settings, name) -> Agent:
+    return Agent.made_with_settings(student, settings, parameters=AGENT_PARAMETERS, name=name, check=_move,
+                                    via="action", example="check_agent_class(TicTacToeAgent)", state=list,
                                     label="get_action({state})")
 
 
@@ -188,7 +188,7 @@ class AgentClass(Task):
         lr, gamma = settings["learning_rate"], settings["discount"]
 
         def new(agent_seed=seed, **changes):
-            return _new_agent(student, {**settings, "seed": agent_seed, **changes})
+            return _new_agent(student, {**settings, "seed": agent_seed, **changes}, self.params.get("agent_name"))
 
         agent = new()
         shape = agent.adapter("table_shape", label="Reading agent.q")
