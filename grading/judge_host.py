@@ -24,6 +24,7 @@ import threading
 from nbformat.notebooknode import from_dict
 
 from grading.notes import add_note
+from helpers.checks import not_done_message
 from helpers.checks.wire import ADDRESS_VARIABLE, SocketChannel
 
 
@@ -146,8 +147,7 @@ class JudgeHost:
             if verdict == "fail":
                 return session["message"]
             if verdict == "notdone":
-                return (f"{session['exercise']} isn't done yet: its cell still says `raise NotImplementedError()`. "
-                        "Replace that line with your code, run the cell, then run this test again.")
+                return not_done_message(session["exercise"])
             if verdict == "crash":
                 return f"The checker itself stopped working ({session['message']}). Tell your teacher."
         expected = count_calls(source, self._names)
