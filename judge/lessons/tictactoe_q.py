@@ -185,150 +185,181 @@ class AgentClass(Task):
     def run(self, student):
         seed = int(self.params.get("seed", 0))
         settings = dict(AGENT_SETTINGS)
-        lr, gamma = settings["learning_rate"], settings["discount"]
 
         def new(agent_seed=seed, **changes):
             return _new_agent(student, {**settings, "seed": agent_seed, **changes}, self.params.get("agent_name"))
 
         agent = new()
-        shape = agent.adapter("table_shape", label="Reading agent.q")
-        if shape != [ROWS, 9]:
-            raise Fail(f"agent.q is {shown(shape) if isinstance(shape, dict) else tuple(shape)}, but it should be a "
-                       f"numpy table with one row per board and one column per square: np.zeros((3 ** 9, 9)).")
-        if agent.adapter("nonzero", label="Reading agent.q"):
-            raise Fail("A new agent's q-table should be all zeros (it knows nothing yet), but it isn't.")
-        if not close(agent.get("epsilon"), settings["epsilon"]):
-            raise Fail("A new agent's epsilon should be the epsilon it was made with: self.epsilon = epsilon.")
-
-        # The update, at a step that goes on: it looks ahead at the best LEGAL move of the next board.
+        _check_new_agent(agent, settings)
         rng = np.random.default_rng(seed)
-        old = round(float(rng.uniform(-3, 3)), 2)
-        start = np.zeros(9)
-        start[2] = old
-        _set_row(agent, _S, start)
-        ahead = np.round(rng.uniform(-5, 5, size=9), 2)
-        ahead[[0, 1, 2, 4, 6, 7]] = 40.0  # taken squares: never playable, so never the best move
-        legal_next = [3, 5, 8]
-        _set_row(agent, _NEXT, ahead)
-        _set_row(agent, _swap(_NEXT), [7.0] * 9)  # so that a table keyed from the wrong side changes too
-        agent.adapter("train", _S, 2, _NEXT, 0.0, False)
-        expected = old + lr * (gamma * float(np.max(ahead[legal_next])) - old)
-        got_row = _row(agent, _S)
-        swapped_row = _row(agent, _swap(_S))
-        where = (f"After a step that goes on (board {_picture(_S)}, move 2, reward 0, terminated=False), with "
-                 f"q-values {ahead[legal_next].tolist()} for the empty squares 3, 5, 8 of the next board "
-                 f"{_picture(_NEXT)} and {old} for the move played, learning_rate={lr}, discount={gamma}")
-        if np.any(swapped_row != 0):
-            raise Fail(f"{where}, your agent changed the row of the board {_picture(_swap(_S))}: it swapped 1 and 2. "
-                       "The state already shows the board from your agent's side (1 is its own mark): use "
-                       "board_key(state) as it is.")
-        if close(float(got_row[2]), old + lr * (gamma * 40.0 - old)):
-            raise Fail(f"{where}, q[2] became {got_row[2]:.4g}: it looked ahead at a TAKEN square (value 40). "
-                       "Look ahead only at the legal moves of the next board: the largest of "
-                       "q[next key][legal_actions(next_state == 0)].")
-        if not close(float(got_row[2]), expected):
-            hint = ""
-
-            def towards(target):  # the update with this target
-                return old + lr * (target - old)
-
-            own_row = [0.0] * 9
-            own_row[2] = old  # the row of the board it moved on, as the check set it
-            if close(float(got_row[2]), old):
-                hint = " It did not change: train should change self.q[board_key(state), action] in place."
-            elif close(float(got_row[2]), gamma * float(np.max(ahead[legal_next]))):
-                hint = " It jumped all the way to the target: move only learning_rate of the way."
-            elif close(float(got_row[2]), towards(float(np.max(ahead[legal_next])))):
-                hint = (" It forgot the discount: the target is reward + discount * (the best value among the "
-                        "legal moves of the next board).")
-            elif any(close(float(got_row[2]), towards(gamma * value)) for value in (max(own_row), 0.0)):
-                hint = (" It looked ahead from the wrong board: the next board is next_state, the board when it is "
-                        "your agent's turn again (after the opponent's reply), so look ahead in "
-                        "self.q[board_key(next_state)].")
-            raise Fail(f"{where}, q[2] should become {expected:.4g}, but it is {got_row[2]:.4g}.{hint}")
-        if np.any(np.delete(got_row, 2) != 0) or _row(agent, _NEXT).tolist() != ahead.tolist():
-            raise Fail(f"{where}, your agent changed other numbers too. Only q[board_key(state), action] should "
-                       "change.")
-
-        # The last step of a game: nothing to look ahead to.
-        end = [1, 2, 1, 0, 1, 2, 2, 0, 0]
-        after = [1, 2, 1, 0, 1, 2, 2, 0, 1]
-        _set_row(agent, after, [30.0] * 9)
-        agent.adapter("train", end, 8, after, 20.0, True)
-        got = float(_row(agent, end)[8])
-        if close(got, lr * (20.0 + gamma * 30.0)):
-            raise Fail(f"After a winning last move (board {_picture(end)}, move 8, reward 20, terminated=True), q[8] "
-                       f"became {got:.4g}: it looked ahead although the game is over. When terminated is True the "
-                       "target is just the reward.")
-        if not close(got, lr * 20.0):
-            raise Fail(f"After a winning last move (reward 20, terminated=True) from a new row, q[8] should become "
-                       f"{lr} × 20 = {lr * 20.0:g}, but it is {got:.4g}.")
-
-        # Choosing: greedy among legal moves only, ties at random among them.
-        agent.set("epsilon", 0.0)
-        board = [2, 0, 1, 0, 1, 0, 2, 0, 0]
-        legal = [1, 3, 5, 7, 8]
-        values = np.round(rng.uniform(-2, 2, size=9), 2)
-        best = legal[int(rng.integers(len(legal)))]
-        values[best] = 5.0
-        values[[0, 2, 4, 6]] = 9.0  # taken squares hold the largest numbers: they must be ignored
-        _set_row(agent, board, values)
-        chose = agent.act(board)
-        if chose in (0, 2, 4, 6):
-            raise Fail(f"With epsilon=0 on the board {_picture(board)}, your agent chose square {chose}, which is "
-                       "taken. Choose only among legal_actions(state == 0): the empty squares.")
-        if chose != best:
-            swap_hint = ""
-            if _row(agent, _swap(board)).any() or chose not in legal:
-                swap_hint = " Does it look up the row of board_key(state)?"
-            raise Fail(f"With epsilon=0 on the board {_picture(board)}, where the q-values of the empty squares "
-                       f"{legal} are {values[legal].tolist()}, your agent chose {chose}, not the best legal square "
-                       f"{best}.{swap_hint}")
-        fresh = new()
-        fresh.set("epsilon", 0.0)
-        board = [1, 2, 0, 0, 1, 0, 2, 0, 0]
-        picks = {fresh.act(board) for _ in range(150)}
-        empty = {i for i, c in enumerate(board) if c == 0}
-        if not picks <= empty:
-            raise Fail(f"On the board {_picture(board)} a new agent chose the taken square(s) {sorted(picks - empty)}. "
-                       "Choose only among the empty squares.")
-        if picks != empty:
-            raise Fail(f"A new agent (all q-values 0) with epsilon=0 on the board {_picture(board)} only ever chose "
-                       f"{sorted(picks)}: break ties at random among the best legal moves, with self.rng.")
-        fresh.set("epsilon", 1.0)
-        picks = {fresh.act(board) for _ in range(150)}
-        if not picks <= empty:
-            raise Fail(f"With epsilon=1 on the board {_picture(board)} your agent chose the taken square(s) "
-                       f"{sorted(picks - empty)}: a random move must be a random LEGAL move.")
-        if picks != empty:
-            raise Fail(f"With epsilon=1 your agent only ever chose {sorted(picks)} on the board {_picture(board)}: "
-                       "a random move should be any empty square.")
-
-        # reduce_greediness and the seed
-        want = settings["epsilon"] * settings["epsilon_decay"]
-        low = new()
-        low.method("reduce_greediness")
-        if not close(low.get("epsilon"), want):
-            raise Fail(f"After one reduce_greediness(), epsilon should go from {settings['epsilon']} to {want:g}, "
-                       f"but it is {shown(low.get('epsilon'))}.")
-        low.set("epsilon", settings["epsilon_min"] * 1.001)
-        low.method("reduce_greediness")
-        if not close(low.get("epsilon"), settings["epsilon_min"]):
-            raise Fail(f"Epsilon went below its floor epsilon_min={settings['epsilon_min']}: "
-                       "self.epsilon = max(self.epsilon * self.epsilon_decay, self.epsilon_min).")
-
-        def moves(agent_seed):
-            twin = new(agent_seed)
-            return [twin.act([0] * 9) for _ in range(40)]
-
-        if moves(seed) != moves(seed):
-            raise Fail("Two agents made with the same seed chose different moves: make self.rng = "
-                       "np.random.default_rng(seed) in __init__ and take every random number from it.")
-        if moves(seed) == moves(seed + 1):
-            raise Fail("Agents made with different seeds chose exactly the same moves: make the random generator "
-                       "from the seed it is given, self.rng = np.random.default_rng(seed).")
+        _check_update(agent, rng, settings)
+        _check_last_step(agent, settings)
+        _check_greedy_choice(agent, rng)
+        _check_new_agent_choices(new())
+        _check_reduce_greediness(new(), settings)
+        _check_seed(new, seed)
         return ("Your agent keeps one row per board, learns with the Q update (looking ahead only at legal moves, "
                 "and not at all after the last move), and only ever plays empty squares.")
+
+
+def _check_new_agent(agent: Agent, settings) -> None:
+    """A new agent: a table of zeros with one row per board, and the epsilon it was made with."""
+    shape = agent.adapter("table_shape", label="Reading agent.q")
+    if shape != [ROWS, 9]:
+        raise Fail(f"agent.q is {shown(shape) if isinstance(shape, dict) else tuple(shape)}, but it should be a "
+                   f"numpy table with one row per board and one column per square: np.zeros((3 ** 9, 9)).")
+    if agent.adapter("nonzero", label="Reading agent.q"):
+        raise Fail("A new agent's q-table should be all zeros (it knows nothing yet), but it isn't.")
+    if not close(agent.get("epsilon"), settings["epsilon"]):
+        raise Fail("A new agent's epsilon should be the epsilon it was made with: self.epsilon = epsilon.")
+
+
+def _check_update(agent: Agent, rng, settings) -> None:
+    """The update, at a step that goes on: it looks ahead at the best LEGAL move of the next board."""
+    lr, gamma = settings["learning_rate"], settings["discount"]
+    old = round(float(rng.uniform(-3, 3)), 2)
+    start = np.zeros(9)
+    start[2] = old
+    _set_row(agent, _S, start)
+    ahead = np.round(rng.uniform(-5, 5, size=9), 2)
+    ahead[[0, 1, 2, 4, 6, 7]] = 40.0  # taken squares: never playable, so never the best move
+    legal_next = [3, 5, 8]
+    _set_row(agent, _NEXT, ahead)
+    _set_row(agent, _swap(_NEXT), [7.0] * 9)  # so that a table keyed from the wrong side changes too
+    agent.adapter("train", _S, 2, _NEXT, 0.0, False)
+    best_ahead = float(np.max(ahead[legal_next]))
+    expected = old + lr * (gamma * best_ahead - old)
+    got_row = _row(agent, _S)
+    swapped_row = _row(agent, _swap(_S))
+    where = (f"After a step that goes on (board {_picture(_S)}, move 2, reward 0, terminated=False), with "
+             f"q-values {ahead[legal_next].tolist()} for the empty squares 3, 5, 8 of the next board "
+             f"{_picture(_NEXT)} and {old} for the move played, learning_rate={lr}, discount={gamma}")
+    if np.any(swapped_row != 0):
+        raise Fail(f"{where}, your agent changed the row of the board {_picture(_swap(_S))}: it swapped 1 and 2. "
+                   "The state already shows the board from your agent's side (1 is its own mark): use "
+                   "board_key(state) as it is.")
+    if close(float(got_row[2]), old + lr * (gamma * 40.0 - old)):
+        raise Fail(f"{where}, q[2] became {got_row[2]:.4g}: it looked ahead at a TAKEN square (value 40). "
+                   "Look ahead only at the legal moves of the next board: the largest of "
+                   "q[next key][legal_actions(next_state == 0)].")
+    if not close(float(got_row[2]), expected):
+        hint = _update_hint(float(got_row[2]), old, best_ahead, lr, gamma)
+        raise Fail(f"{where}, q[2] should become {expected:.4g}, but it is {got_row[2]:.4g}.{hint}")
+    if np.any(np.delete(got_row, 2) != 0) or _row(agent, _NEXT).tolist() != ahead.tolist():
+        raise Fail(f"{where}, your agent changed other numbers too. Only q[board_key(state), action] should "
+                   "change.")
+
+
+def _update_hint(got: float, old: float, best_ahead: float, lr: float, gamma: float) -> str:
+    """What a wrong q[2] after the step that goes on tells of the mistake ("" when it tells nothing)."""
+
+    def towards(target):  # the update with this target
+        return old + lr * (target - old)
+
+    own_row = [0.0] * 9
+    own_row[2] = old  # the row of the board it moved on, as the check set it
+    if close(got, old):
+        return " It did not change: train should change self.q[board_key(state), action] in place."
+    if close(got, gamma * best_ahead):
+        return " It jumped all the way to the target: move only learning_rate of the way."
+    if close(got, towards(best_ahead)):
+        return (" It forgot the discount: the target is reward + discount * (the best value among the "
+                "legal moves of the next board).")
+    if any(close(got, towards(gamma * value)) for value in (max(own_row), 0.0)):
+        return (" It looked ahead from the wrong board: the next board is next_state, the board when it is "
+                "your agent's turn again (after the opponent's reply), so look ahead in "
+                "self.q[board_key(next_state)].")
+    return ""
+
+
+def _check_last_step(agent: Agent, settings) -> None:
+    """The last step of a game: nothing to look ahead to."""
+    lr, gamma = settings["learning_rate"], settings["discount"]
+    end = [1, 2, 1, 0, 1, 2, 2, 0, 0]
+    after = [1, 2, 1, 0, 1, 2, 2, 0, 1]
+    _set_row(agent, after, [30.0] * 9)
+    agent.adapter("train", end, 8, after, 20.0, True)
+    got = float(_row(agent, end)[8])
+    if close(got, lr * (20.0 + gamma * 30.0)):
+        raise Fail(f"After a winning last move (board {_picture(end)}, move 8, reward 20, terminated=True), q[8] "
+                   f"became {got:.4g}: it looked ahead although the game is over. When terminated is True the "
+                   "target is just the reward.")
+    if not close(got, lr * 20.0):
+        raise Fail(f"After a winning last move (reward 20, terminated=True) from a new row, q[8] should become "
+                   f"{lr} × 20 = {lr * 20.0:g}, but it is {got:.4g}.")
+
+
+def _check_greedy_choice(agent: Agent, rng) -> None:
+    """Choosing with epsilon 0: the best move among the legal ones only."""
+    agent.set("epsilon", 0.0)
+    board = [2, 0, 1, 0, 1, 0, 2, 0, 0]
+    legal = [1, 3, 5, 7, 8]
+    values = np.round(rng.uniform(-2, 2, size=9), 2)
+    best = legal[int(rng.integers(len(legal)))]
+    values[best] = 5.0
+    values[[0, 2, 4, 6]] = 9.0  # taken squares hold the largest numbers: they must be ignored
+    _set_row(agent, board, values)
+    chose = agent.act(board)
+    if chose in (0, 2, 4, 6):
+        raise Fail(f"With epsilon=0 on the board {_picture(board)}, your agent chose square {chose}, which is "
+                   "taken. Choose only among legal_actions(state == 0): the empty squares.")
+    if chose != best:
+        swap_hint = ""
+        if _row(agent, _swap(board)).any() or chose not in legal:
+            swap_hint = " Does it look up the row of board_key(state)?"
+        raise Fail(f"With epsilon=0 on the board {_picture(board)}, where the q-values of the empty squares "
+                   f"{legal} are {values[legal].tolist()}, your agent chose {chose}, not the best legal square "
+                   f"{best}.{swap_hint}")
+
+
+def _check_new_agent_choices(fresh: Agent) -> None:
+    """A new agent: ties at random among the legal moves, and random moves that are legal ones."""
+    fresh.set("epsilon", 0.0)
+    board = [1, 2, 0, 0, 1, 0, 2, 0, 0]
+    picks = {fresh.act(board) for _ in range(150)}
+    empty = {i for i, c in enumerate(board) if c == 0}
+    if not picks <= empty:
+        raise Fail(f"On the board {_picture(board)} a new agent chose the taken square(s) {sorted(picks - empty)}. "
+                   "Choose only among the empty squares.")
+    if picks != empty:
+        raise Fail(f"A new agent (all q-values 0) with epsilon=0 on the board {_picture(board)} only ever chose "
+                   f"{sorted(picks)}: break ties at random among the best legal moves, with self.rng.")
+    fresh.set("epsilon", 1.0)
+    picks = {fresh.act(board) for _ in range(150)}
+    if not picks <= empty:
+        raise Fail(f"With epsilon=1 on the board {_picture(board)} your agent chose the taken square(s) "
+                   f"{sorted(picks - empty)}: a random move must be a random LEGAL move.")
+    if picks != empty:
+        raise Fail(f"With epsilon=1 your agent only ever chose {sorted(picks)} on the board {_picture(board)}: "
+                   "a random move should be any empty square.")
+
+
+def _check_reduce_greediness(low: Agent, settings) -> None:
+    want = settings["epsilon"] * settings["epsilon_decay"]
+    low.method("reduce_greediness")
+    if not close(low.get("epsilon"), want):
+        raise Fail(f"After one reduce_greediness(), epsilon should go from {settings['epsilon']} to {want:g}, "
+                   f"but it is {shown(low.get('epsilon'))}.")
+    low.set("epsilon", settings["epsilon_min"] * 1.001)
+    low.method("reduce_greediness")
+    if not close(low.get("epsilon"), settings["epsilon_min"]):
+        raise Fail(f"Epsilon went below its floor epsilon_min={settings['epsilon_min']}: "
+                   "self.epsilon = max(self.epsilon * self.epsilon_decay, self.epsilon_min).")
+
+
+def _check_seed(new, seed: int) -> None:
+    """The same seed makes the same moves, another seed other moves (``new(seed)`` makes an agent)."""
+
+    def moves(agent_seed):
+        twin = new(agent_seed)
+        return [twin.act([0] * 9) for _ in range(40)]
+
+    if moves(seed) != moves(seed):
+        raise Fail("Two agents made with the same seed chose different moves: make self.rng = "
+                   "np.random.default_rng(seed) in __init__ and take every random number from it.")
+    if moves(seed) == moves(seed + 1):
+        raise Fail("Agents made with different seeds chose exactly the same moves: make the random generator "
+                   "from the seed it is given, self.rng = np.random.default_rng(seed).")
 
 
 # --------------------------------------------------------------------------------------------
