@@ -104,79 +104,98 @@ class EpsilonGreedy(Task):
         chooser = _Chooser(student)
         cases = np.random.default_rng(seed)
         rng = chooser.rng(seed + 1)
-
-        # epsilon = 0: always the best action
-        for _ in range(8):
-            q_values = cases.permutation([0.9, 0.1, -0.4, 0.5]) + cases.uniform(-0.05, 0.05)
-            best, worst = int(np.argmax(q_values)), int(np.argmin(q_values))
-            picks = chooser.picks(q_values, 0.0, rng, 30)
-            if all(p == best for p in picks):
-                continue
-            values = np.round(q_values, 3).tolist()
-            if all(p == worst for p in picks):
-                raise Fail(f"With q-values {values} and epsilon=0, your function chose action {worst}, the WORST "
-                           f"one. It should choose the best, action {best}: use max (np.argmax), not min.")
-            raise Fail(f"With q-values {values} and epsilon=0, your function chose {sorted(set(picks))}, but with "
-                       f"epsilon=0 it should never explore: always the best action, {best}. Explore only when the "
-                       "random number is LESS than epsilon (rng.random() < epsilon).")
-
-        # ties: each tied best action, and nothing else
-        for q_values in ([0.0, 0.0, 0.0, 0.0], [0.2, 0.7, 0.2, 0.7]):
-            picks = Counter(chooser.picks(q_values, 0.0, rng, 200))
-            tied = set(np.flatnonzero(np.array(q_values) == max(q_values)).tolist())
-            if not set(picks) <= tied:
-                raise Fail(f"With q-values {q_values} and epsilon=0, your function chose {sorted(picks)}, but only "
-                           f"the best actions {sorted(tied)} should be chosen.")
-            if set(picks) != tied:
-                raise Fail(f"With q-values {q_values} and epsilon=0, actions {sorted(tied)} tie for best, but your "
-                           f"function always chose {sorted(picks)}. Break ties at random: rng.choice(...) among the "
-                           "positions of the best value (np.flatnonzero(q_values == np.max(q_values))). Otherwise a "
-                           "new agent, whose values are all 0, always walks the same way.")
-
-        # epsilon = 1: every action, about equally often
-        q_values = [0.1, 0.8, 0.3, 0.0]
-        draws = 2000
-        picks = Counter(chooser.picks(q_values, 1.0, rng, draws))
-        if len(picks) <= 1:
-            raise Fail(f"With epsilon=1 your function always chose action {next(iter(picks))}: it never explores. "
-                       "With chance epsilon it should ignore the table and pick a random action: "
-                       "if rng.random() < epsilon: ...")
-        if picks[1] == 0:
-            raise Fail(f"With q-values {q_values} and epsilon=1 your function never chose action 1, the best one. "
-                       "A random move can be any action, the best one too: rng.integers(len(q_values)).")
-        for action in range(4):
-            share = picks[action] / draws
-            if not 0.19 <= share <= 0.31:
-                raise Fail(f"With epsilon=1 every action should be picked about 25% of the time, but your function "
-                           f"picked action {action} {share:.0%} of the time ({dict(sorted(picks.items()))} in {draws} "
-                           "tries). Pick the random action with rng.integers(len(q_values)), which makes every "
-                           "action equally likely.")
-
-        # epsilon in between: explores about that often
-        for epsilon in (0.3, 0.6):
-            draws = 4000
-            random_share = 1 - chooser.picks(q_values, epsilon, rng, draws).count(1) / draws
-            expected = epsilon * 3 / 4  # a random move picks the best action a quarter of the time
-            if abs(random_share - expected) <= 0.04:
-                continue
-            if abs(random_share - (1 - epsilon) * 3 / 4) <= 0.04:
-                raise Fail(f"With epsilon={epsilon} your function explored about {random_share / 0.75:.0%} of the "
-                           f"time instead of {epsilon:.0%}: the comparison is the wrong way round. Explore when "
-                           "rng.random() < epsilon.")
-            raise Fail(f"With epsilon={epsilon} your function chose something other than the best action "
-                       f"{random_share:.0%} of the time; it should be about {expected:.0%} (a random move "
-                       f"{epsilon:.0%} of the time, which is the best action a quarter of those times). Draw one "
-                       "random number with rng.random() and explore only when it is less than epsilon.")
-
-        # reproducible: the same seed gives the same choices, so all randomness comes from rng
-        runs = [chooser.picks([0.0, 0.0, 0.5, 0.0], 0.5, chooser.rng(seed + 2), 100) for _ in range(2)]
-        if runs[0] != runs[1]:
-            raise Fail("Given two random generators made with the same seed, your function made different choices. "
-                       "Draw every random number from the rng it is given (rng.random(), rng.integers(), "
-                       "rng.choice()), not from the random module or np.random, so that a seed repeats a training "
-                       "run exactly.")
+        _check_greedy(chooser, cases, rng)
+        _check_ties(chooser, rng)
+        _check_always_exploring(chooser, rng)
+        _check_exploring_share(chooser, rng)
+        _check_reproducible(chooser, seed)
         return ("epsilon_greedy explores as often as epsilon says, picks the best action otherwise, "
                 "and breaks ties at random.")
+
+
+# The q-values the exploring checks choose among: action 1 is the best.
+_EXPLORE_Q_VALUES = [0.1, 0.8, 0.3, 0.0]
+
+
+def _check_greedy(chooser: _Chooser, cases, rng) -> None:
+    """epsilon = 0: always the best action."""
+    for _ in range(8):
+        q_values = cases.permutation([0.9, 0.1, -0.4, 0.5]) + cases.uniform(-0.05, 0.05)
+        best, worst = int(np.argmax(q_values)), int(np.argmin(q_values))
+        picks = chooser.picks(q_values, 0.0, rng, 30)
+        if all(p == best for p in picks):
+            continue
+        values = np.round(q_values, 3).tolist()
+        if all(p == worst for p in picks):
+            raise Fail(f"With q-values {values} and epsilon=0, your function chose action {worst}, the WORST "
+                       f"one. It should choose the best, action {best}: use max (np.argmax), not min.")
+        raise Fail(f"With q-values {values} and epsilon=0, your function chose {sorted(set(picks))}, but with "
+                   f"epsilon=0 it should never explore: always the best action, {best}. Explore only when the "
+                   "random number is LESS than epsilon (rng.random() < epsilon).")
+
+
+def _check_ties(chooser: _Chooser, rng) -> None:
+    """Ties: each tied best action, and nothing else."""
+    for q_values in ([0.0, 0.0, 0.0, 0.0], [0.2, 0.7, 0.2, 0.7]):
+        picks = Counter(chooser.picks(q_values, 0.0, rng, 200))
+        tied = set(np.flatnonzero(np.array(q_values) == max(q_values)).tolist())
+        if not set(picks) <= tied:
+            raise Fail(f"With q-values {q_values} and epsilon=0, your function chose {sorted(picks)}, but only "
+                       f"the best actions {sorted(tied)} should be chosen.")
+        if set(picks) != tied:
+            raise Fail(f"With q-values {q_values} and epsilon=0, actions {sorted(tied)} tie for best, but your "
+                       f"function always chose {sorted(picks)}. Break ties at random: rng.choice(...) among the "
+                       "positions of the best value (np.flatnonzero(q_values == np.max(q_values))). Otherwise a "
+                       "new agent, whose values are all 0, always walks the same way.")
+
+
+def _check_always_exploring(chooser: _Chooser, rng) -> None:
+    """epsilon = 1: every action, about equally often."""
+    q_values = _EXPLORE_Q_VALUES
+    draws = 2000
+    picks = Counter(chooser.picks(q_values, 1.0, rng, draws))
+    if len(picks) <= 1:
+        raise Fail(f"With epsilon=1 your function always chose action {next(iter(picks))}: it never explores. "
+                   "With chance epsilon it should ignore the table and pick a random action: "
+                   "if rng.random() < epsilon: ...")
+    if picks[1] == 0:
+        raise Fail(f"With q-values {q_values} and epsilon=1 your function never chose action 1, the best one. "
+                   "A random move can be any action, the best one too: rng.integers(len(q_values)).")
+    for action in range(4):
+        share = picks[action] / draws
+        if not 0.19 <= share <= 0.31:
+            raise Fail(f"With epsilon=1 every action should be picked about 25% of the time, but your function "
+                       f"picked action {action} {share:.0%} of the time ({dict(sorted(picks.items()))} in {draws} "
+                       "tries). Pick the random action with rng.integers(len(q_values)), which makes every "
+                       "action equally likely.")
+
+
+def _check_exploring_share(chooser: _Chooser, rng) -> None:
+    """epsilon in between: explores about that often."""
+    for epsilon in (0.3, 0.6):
+        draws = 4000
+        random_share = 1 - chooser.picks(_EXPLORE_Q_VALUES, epsilon, rng, draws).count(1) / draws
+        expected = epsilon * 3 / 4  # a random move picks the best action a quarter of the time
+        if abs(random_share - expected) <= 0.04:
+            continue
+        if abs(random_share - (1 - epsilon) * 3 / 4) <= 0.04:
+            raise Fail(f"With epsilon={epsilon} your function explored about {random_share / 0.75:.0%} of the "
+                       f"time instead of {epsilon:.0%}: the comparison is the wrong way round. Explore when "
+                       "rng.random() < epsilon.")
+        raise Fail(f"With epsilon={epsilon} your function chose something other than the best action "
+                   f"{random_share:.0%} of the time; it should be about {expected:.0%} (a random move "
+                   f"{epsilon:.0%} of the time, which is the best action a quarter of those times). Draw one "
+                   "random number with rng.random() and explore only when it is less than epsilon.")
+
+
+def _check_reproducible(chooser: _Chooser, seed: int) -> None:
+    """The same seed gives the same choices, so all randomness comes from rng."""
+    runs = [chooser.picks([0.0, 0.0, 0.5, 0.0], 0.5, chooser.rng(seed + 2), 100) for _ in range(2)]
+    if runs[0] != runs[1]:
+        raise Fail("Given two random generators made with the same seed, your function made different choices. "
+                   "Draw every random number from the rng it is given (rng.random(), rng.integers(), "
+                   "rng.choice()), not from the random module or np.random, so that a seed repeats a training "
+                   "run exactly.")
 
 
 # --------------------------------------------------------------------------------------------
@@ -334,121 +353,152 @@ class QLearningAgent(Task):
             return _new_agent(student, {**settings, "seed": seed}, self.params.get("agent_name"))
 
         agent = new(seeds[0])
-        q = _q_table(agent)
-        if not np.all(q == 0):
-            raise Fail("A new agent's q-table should be all zeros (it knows nothing yet), but it isn't.")
-        start = agent.epsilon()
-        if not close(start, settings["epsilon"]):
-            raise Fail(f"QLearningAgent(epsilon={settings['epsilon']}, ...) should start with agent.epsilon = "
-                       f"{settings['epsilon']}, but it is {shown(start)}. Store it: self.epsilon = epsilon.")
-
-        # train: one step towards the goal updates exactly one cell, with the agent's own settings
-        _train(agent, (14, 2, 15, 1.0, True))
-        q = _q_table(agent)
-        expected = settings["learning_rate"] * 1.0
-        if q[14, 2] == 0:
-            raise Fail("After train(Experience(14, 2, 15, 1.0, True)), agent.q[14, 2] is still 0: "
-                       "train should call q_update(self.q, experience, self.learning_rate, self.discount).")
-        if not close(float(q[14, 2]), expected):
-            raise Fail(f"After one step into the goal (reward 1) with learning_rate={settings['learning_rate']}, "
-                       f"agent.q[14, 2] should be {expected}, but it is {shown(float(q[14, 2]))}. Does train use "
-                       "self.learning_rate and self.discount (the values the agent was made with)?")
-        if not close(agent.epsilon(), start):
-            raise Fail(f"After one call of train(...), epsilon changed from {start} to {shown(agent.epsilon())}. "
-                       "Epsilon shrinks once per game, in reduce_greediness, not after every step.")
-
-        # get_action: greedy at epsilon 0, explores at epsilon 1
-        agent.set("epsilon", 0.0)
-        action = agent.act(14)
-        if action != 2:
-            raise Fail(f"With epsilon=0 the agent in square 14, where it learned that 'right' (2) is best, chose "
-                       f"{action}. get_action should call epsilon_greedy(self.q[state], self.epsilon, self.rng).")
-        if agent.epsilon() != 0:
-            raise Fail("Calling get_action changed the agent's epsilon. Epsilon shrinks once per game, in "
-                       "reduce_greediness, not after every move.")
-        agent.set("epsilon", 1.0)
-        actions = {agent.act(14) for _ in range(100)}
-        if len(actions) <= 1:
-            raise Fail(f"With epsilon=1 the agent always chose {actions.pop()}: it never explores. get_action "
-                       "should use self.epsilon with your epsilon_greedy.")
-        if not close(agent.epsilon(), 1.0):
-            raise Fail("Calling get_action changed the agent's epsilon. Epsilon shrinks once per game, in "
-                       "reduce_greediness, not after every move.")
-
-        # it follows its own table: after learning which move is best in each square, it makes that move
-        for shift in (1, 3):
-            follower = new(seeds[0])
-            best = {state: (state + shift) % 4 for state in range(16)}
-            for state, move in best.items():
-                _train(follower, (state, move, state, 1.0, True))
-            follower.set("epsilon", 0.0)
-            for state, move in best.items():
-                chose = follower.act(state)
-                if chose != move:
-                    learned = np.round(_q_table(follower)[state], 3).tolist()
-                    raise Fail(f"Your agent does not follow its own q-table: it learned that move {move} is best in "
-                               f"square {state} (agent.q[{state}] is {learned}), "
-                               f"yet with epsilon=0 it chose {chose}. get_action should choose with "
-                               "epsilon_greedy(self.q[state], self.epsilon, self.rng), not follow a fixed path.")
-
-        # reduce_greediness: by epsilon_decay each game
-        agent.method("reduce_greediness")
-        if not close(agent.epsilon(), settings["epsilon_decay"]):
-            raise Fail(f"After one reduce_greediness(), epsilon should go from 1.0 to {settings['epsilon_decay']} "
-                       f"(times epsilon_decay), but it is {shown(agent.epsilon())}. Use decay_epsilon with "
-                       "self.epsilon_decay and self.epsilon_min.")
-
-        # the seed: the same seed repeats the moves, another seed makes others
-        def moves(seed):
-            twin = new(seed)
-            twin.set("epsilon", 0.5)
-            return [twin.act(0) for _ in range(60)]
-
-        if moves(seeds[0]) != moves(seeds[0]):
-            raise Fail("Two agents made with the same seed chose different moves. Make the agent's random generator "
-                       "from its seed in __init__ (self.rng = np.random.default_rng(seed)) and give it to "
-                       "epsilon_greedy in get_action.")
-        if moves(seeds[0]) == moves(seeds[0] + 1):
-            raise Fail(f"Agents made with seeds {seeds[0]} and {seeds[0] + 1} chose exactly the same moves: your agent "
-                       "ignores its seed. Make its random generator from the seed it is given: "
-                       "self.rng = np.random.default_rng(seed).")
-
+        start = _check_new_agent(agent, settings)
+        _check_train_step(agent, settings, start)
+        _check_get_action(agent)
+        _check_follows_table(new, seeds[0])
+        _check_reduce_greediness(agent, settings)
+        _check_seed(new, seeds[0])
         # the real test: train, then play a game here, out of the agent's reach
         floor = np.maximum(np.cumprod(np.full(games, settings["epsilon_decay"])) * settings["epsilon"],
                            settings["epsilon_min"])
         for seed in seeds:
             agent = new(seed)
             trained = agent.adapter("train_games", games, seed, label=f"Training your agent ({games} games)")
-            epsilons = trained.get("epsilons") if isinstance(trained, dict) else None
-            if not isinstance(epsilons, list) or len(epsilons) != games or any(type(e) not in (int, float)
-                                                                                for e in epsilons):
-                raise Fail("While training, agent.epsilon stopped being a number. Keep it a number: "
-                           "self.epsilon = decay_epsilon(...).")
-            off = next((g for g, (got, want) in enumerate(zip(epsilons, floor)) if not close(got, float(want))), None)
-            if off is not None:
-                got, want = epsilons[off], float(floor[off])
-                if off == 0 and got < want:
-                    how = ("it shrank more than once in the first game: shrink it once per game, in "
-                           "reduce_greediness, not after every step")
-                elif want == settings["epsilon_min"] and got < want:
-                    how = (f"it went below epsilon_min={settings['epsilon_min']}: use decay_epsilon, which stops at "
-                           "the floor")
-                elif want == settings["epsilon_min"]:
-                    how = f"it should rest at epsilon_min={settings['epsilon_min']} by then"
-                else:
-                    how = "it should be multiplied by epsilon_decay once per game"
-                raise Fail(f"After {off + 1} training games epsilon was {shown(got)}, but it should be "
-                           f"{shown(want)}: {how}.")
+            _check_training_epsilons(trained, floor, settings)
             agent.set("epsilon", 0.0)
-            total, steps, truncated = _play_greedy_game(agent)
-            if total < 1:  # stop at the first failure: a stuck agent trains slowly
-                how = ("ran out of time after 100 steps, walking in circles or into a wall" if truncated
-                       else f"fell into a hole after {steps} steps")
-                raise Fail(f"After {games} training games with seed {seed}, your agent, playing greedily, did not "
-                           f"reach the goal: it {how}. Check that it explores (Exercise 2, with ties broken at "
-                           "random), that train changes self.q with your q_update, and that reduce_greediness uses "
-                           "decay_epsilon.")
+            _check_greedy_game(agent, games, seed)
         return (f"Trained with {len(seeds)} different seeds for {games} games each, your agent walks from the start "
                 "to the goal every time.")
 
 
+def _check_new_agent(agent: Agent, settings) -> float:
+    """A new agent: a table of zeros, and the epsilon it was made with (returned)."""
+    q = _q_table(agent)
+    if not np.all(q == 0):
+        raise Fail("A new agent's q-table should be all zeros (it knows nothing yet), but it isn't.")
+    start = agent.epsilon()
+    if not close(start, settings["epsilon"]):
+        raise Fail(f"QLearningAgent(epsilon={settings['epsilon']}, ...) should start with agent.epsilon = "
+                   f"{settings['epsilon']}, but it is {shown(start)}. Store it: self.epsilon = epsilon.")
+    return start
+
+
+def _check_train_step(agent: Agent, settings, start: float) -> None:
+    """train: one step towards the goal updates exactly one cell, with the agent's own settings."""
+    _train(agent, (14, 2, 15, 1.0, True))
+    q = _q_table(agent)
+    expected = settings["learning_rate"] * 1.0
+    if q[14, 2] == 0:
+        raise Fail("After train(Experience(14, 2, 15, 1.0, True)), agent.q[14, 2] is still 0: "
+                   "train should call q_update(self.q, experience, self.learning_rate, self.discount).")
+    if not close(float(q[14, 2]), expected):
+        raise Fail(f"After one step into the goal (reward 1) with learning_rate={settings['learning_rate']}, "
+                   f"agent.q[14, 2] should be {expected}, but it is {shown(float(q[14, 2]))}. Does train use "
+                   "self.learning_rate and self.discount (the values the agent was made with)?")
+    if not close(agent.epsilon(), start):
+        raise Fail(f"After one call of train(...), epsilon changed from {start} to {shown(agent.epsilon())}. "
+                   "Epsilon shrinks once per game, in reduce_greediness, not after every step.")
+
+
+def _check_get_action(agent: Agent) -> None:
+    """get_action: greedy at epsilon 0 (after the step into the goal), explores at epsilon 1."""
+    agent.set("epsilon", 0.0)
+    action = agent.act(14)
+    if action != 2:
+        raise Fail(f"With epsilon=0 the agent in square 14, where it learned that 'right' (2) is best, chose "
+                   f"{action}. get_action should call epsilon_greedy(self.q[state], self.epsilon, self.rng).")
+    if agent.epsilon() != 0:
+        raise Fail("Calling get_action changed the agent's epsilon. Epsilon shrinks once per game, in "
+                   "reduce_greediness, not after every move.")
+    agent.set("epsilon", 1.0)
+    actions = {agent.act(14) for _ in range(100)}
+    if len(actions) <= 1:
+        raise Fail(f"With epsilon=1 the agent always chose {actions.pop()}: it never explores. get_action "
+                   "should use self.epsilon with your epsilon_greedy.")
+    if not close(agent.epsilon(), 1.0):
+        raise Fail("Calling get_action changed the agent's epsilon. Epsilon shrinks once per game, in "
+                   "reduce_greediness, not after every move.")
+
+
+def _check_follows_table(new, seed: int) -> None:
+    """After learning which move is best in each square, the agent makes that move (``new(seed)`` makes one)."""
+    for shift in (1, 3):
+        follower = new(seed)
+        best = {state: (state + shift) % 4 for state in range(16)}
+        for state, move in best.items():
+            _train(follower, (state, move, state, 1.0, True))
+        follower.set("epsilon", 0.0)
+        for state, move in best.items():
+            chose = follower.act(state)
+            if chose != move:
+                learned = np.round(_q_table(follower)[state], 3).tolist()
+                raise Fail(f"Your agent does not follow its own q-table: it learned that move {move} is best in "
+                           f"square {state} (agent.q[{state}] is {learned}), "
+                           f"yet with epsilon=0 it chose {chose}. get_action should choose with "
+                           "epsilon_greedy(self.q[state], self.epsilon, self.rng), not follow a fixed path.")
+
+
+def _check_reduce_greediness(agent: Agent, settings) -> None:
+    """reduce_greediness: by epsilon_decay each game (the agent's epsilon is 1)."""
+    agent.method("reduce_greediness")
+    if not close(agent.epsilon(), settings["epsilon_decay"]):
+        raise Fail(f"After one reduce_greediness(), epsilon should go from 1.0 to {settings['epsilon_decay']} "
+                   f"(times epsilon_decay), but it is {shown(agent.epsilon())}. Use decay_epsilon with "
+                   "self.epsilon_decay and self.epsilon_min.")
+
+
+def _check_seed(new, seed: int) -> None:
+    """The same seed repeats the moves, another seed makes others (``new(seed)`` makes an agent)."""
+
+    def moves(agent_seed):
+        twin = new(agent_seed)
+        twin.set("epsilon", 0.5)
+        return [twin.act(0) for _ in range(60)]
+
+    if moves(seed) != moves(seed):
+        raise Fail("Two agents made with the same seed chose different moves. Make the agent's random generator "
+                   "from its seed in __init__ (self.rng = np.random.default_rng(seed)) and give it to "
+                   "epsilon_greedy in get_action.")
+    if moves(seed) == moves(seed + 1):
+        raise Fail(f"Agents made with seeds {seed} and {seed + 1} chose exactly the same moves: your agent "
+                   "ignores its seed. Make its random generator from the seed it is given: "
+                   "self.rng = np.random.default_rng(seed).")
+
+
+def _check_training_epsilons(trained, floor, settings) -> None:
+    """The epsilons the kernel reported after each training game are ``floor``: down once per game, to the floor."""
+    games = len(floor)
+    epsilons = trained.get("epsilons") if isinstance(trained, dict) else None
+    if not isinstance(epsilons, list) or len(epsilons) != games or any(type(e) not in (int, float)
+                                                                        for e in epsilons):
+        raise Fail("While training, agent.epsilon stopped being a number. Keep it a number: "
+                   "self.epsilon = decay_epsilon(...).")
+    off = next((g for g, (got, want) in enumerate(zip(epsilons, floor)) if not close(got, float(want))), None)
+    if off is None:
+        return
+    got, want = epsilons[off], float(floor[off])
+    if off == 0 and got < want:
+        how = ("it shrank more than once in the first game: shrink it once per game, in "
+               "reduce_greediness, not after every step")
+    elif want == settings["epsilon_min"] and got < want:
+        how = (f"it went below epsilon_min={settings['epsilon_min']}: use decay_epsilon, which stops at "
+               "the floor")
+    elif want == settings["epsilon_min"]:
+        how = f"it should rest at epsilon_min={settings['epsilon_min']} by then"
+    else:
+        how = "it should be multiplied by epsilon_decay once per game"
+    raise Fail(f"After {off + 1} training games epsilon was {shown(got)}, but it should be "
+               f"{shown(want)}: {how}.")
+
+
+def _check_greedy_game(agent: Agent, games: int, seed: int) -> None:
+    """The trained agent (at epsilon 0) plays one game here and must reach the goal."""
+    total, steps, truncated = _play_greedy_game(agent)
+    if total < 1:  # stop at the first failure: a stuck agent trains slowly
+        how = ("ran out of time after 100 steps, walking in circles or into a wall" if truncated
+               else f"fell into a hole after {steps} steps")
+        raise Fail(f"After {games} training games with seed {seed}, your agent, playing greedily, did not "
+                   f"reach the goal: it {how}. Check that it explores (Exercise 2, with ties broken at "
+                   "random), that train changes self.q with your q_update, and that reduce_greediness uses "
+                   "decay_epsilon.")
