@@ -232,57 +232,73 @@ class GradientStep(_NetworkTask):
     def run(self, student):
         results = []
         for weights, gradients, lr in _step_cases(int(self.params.get("seed", 0)), int(self.params.get("cases", 6))):
-            answer = student.call("gradient_step", _plain(weights), _plain(gradients), lr, label="Your gradient_step")
-            after = answer.get("given_after", {})
-            changed = [name for name in SHAPES
-                       if not np.allclose(np.array(after.get(name), dtype=float), weights[name], rtol=0, atol=1e-12)]
-            if answer.get("kind") == "NoneType":
-                hint = (" It changed the weights it was given instead: make a new dict, for example "
-                        "{name: ... for name in weights}, and return it." if changed else "")
-                raise Fail(f"Your gradient_step gave back None. Did you forget `return`?{hint}")
-            if answer.get("kind") != "dict":
-                raise Fail(f"Your gradient_step returned {_describe(answer)}, but it should return a dict of new "
-                           'weights with the same names: {"hidden": ..., "output": ...}.')
-            new = answer.get("weights", {})
-            missing = [name for name in SHAPES if name not in new]
-            if missing:
-                raise Fail(f"The weights your gradient_step returned have no {missing[0]!r}: step every weight, "
-                           f"and keep their names ({', '.join(map(repr, SHAPES))}).")
-            arrays = {}
-            for name, shape in SHAPES.items():
-                try:
-                    arrays[name] = np.array(new[name], dtype=float)
-                except (TypeError, ValueError):
-                    raise Fail(f"Your gradient_step's {name!r} is not an array of numbers.") from None
-                if arrays[name].shape != shape:
-                    raise Fail(f"Your gradient_step's {name!r} has the shape {arrays[name].shape}, but the weights "
-                               f"have {shape}: each weight moves by its own gradient, so the shape stays the same.")
-            if changed:
-                raise Fail(f"Your gradient_step changed the weights it was given ({changed[0]!r}). Leave them as "
-                           "they were and return new ones: weights[name] - learning_rate * gradients[name] makes "
-                           "a new array (-= would change the old one). Hill climbing needs the old weights kept.")
-            results.append((weights, gradients, lr, arrays))
+            results.append((weights, gradients, lr, _stepped_weights(student, weights, gradients, lr)))
         wrong = [r for r in results
                  if not all(np.allclose(r[3][n], r[0][n] - r[2] * r[1][n], rtol=1e-9, atol=1e-9) for n in SHAPES)]
         if not wrong:
             return "Your gradient step moves every weight a small step downhill, and keeps the old weights."
-        for mistake, formula in STEP_MISTAKES.items():
-            if all(np.allclose(r[3][n], formula(r[0][n], r[1][n], r[2]), rtol=1e-9, atol=1e-9)
-                   for r in results for n in SHAPES):
-                raise Fail(f"Your gradient step is not right yet: {mistake}.")
-        for name in SHAPES:
-            if all(np.allclose(r[3][name], r[0][name], rtol=0, atol=1e-12) for r in results):
-                raise Fail(f"Your gradient_step left {name!r} as it was: every weight moves, "
-                           "weights[name] - learning_rate * gradients[name] for each name.")
-        weights, gradients, lr, arrays = wrong[0]
-        name = next(n for n in SHAPES if not np.allclose(arrays[n], weights[n] - lr * gradients[n]))
-        index = np.unravel_index(np.argmax(np.abs(arrays[name] - (weights[name] - lr * gradients[name]))),
-                                 weights[name].shape)
-        where = f"{name}{list(map(int, index))}"
-        raise Fail(f"With learning_rate={lr}: weight {where} was {weights[name][index]:g} and its gradient "
-                   f"{gradients[name][index]:g}, so the new weight is {weights[name][index]:g} - {lr} x "
-                   f"{gradients[name][index]:g} = {weights[name][index] - lr * gradients[name][index]:.6g}, but "
-                   f"yours is {arrays[name][index]:.6g}.")
+        raise _wrong_step(results, wrong[0])
+
+
+def _stepped_weights(student, weights, gradients, lr) -> dict[str, np.ndarray]:
+    """The new weights the student's gradient_step returns for one case, as arrays of the weights' shapes."""
+    answer = student.call("gradient_step", _plain(weights), _plain(gradients), lr, label="Your gradient_step")
+    after = answer.get("given_after", {})
+    changed = [name for name in SHAPES
+               if not np.allclose(np.array(after.get(name), dtype=float), weights[name], rtol=0, atol=1e-12)]
+    if answer.get("kind") == "NoneType":
+        hint = (" It changed the weights it was given instead: make a new dict, for example "
+                "{name: ... for name in weights}, and return it." if changed else "")
+        raise Fail(f"Your gradient_step gave back None. Did you forget `return`?{hint}")
+    if answer.get("kind") != "dict":
+        raise Fail(f"Your gradient_step returned {_describe(answer)}, but it should return a dict of new "
+                   'weights with the same names: {"hidden": ..., "output": ...}.')
+    new = answer.get("weights", {})
+    missing = [name for name in SHAPES if name not in new]
+    if missing:
+        raise Fail(f"The weights your gradient_step returned have no {missing[0]!r}: step every weight, "
+                   f"and keep their names ({', '.join(map(repr, SHAPES))}).")
+    arrays = _step_arrays(new)
+    if changed:
+        raise Fail(f"Your gradient_step changed the weights it was given ({changed[0]!r}). Leave them as "
+                   "they were and return new ones: weights[name] - learning_rate * gradients[name] makes "
+                   "a new array (-= would change the old one). Hill climbing needs the old weights kept.")
+    return arrays
+
+
+def _step_arrays(new) -> dict[str, np.ndarray]:
+    """Each of the returned weights as an array of numbers of its weight's shape."""
+    arrays = {}
+    for name, shape in SHAPES.items():
+        try:
+            arrays[name] = np.array(new[name], dtype=float)
+        except (TypeError, ValueError):
+            raise Fail(f"Your gradient_step's {name!r} is not an array of numbers.") from None
+        if arrays[name].shape != shape:
+            raise Fail(f"Your gradient_step's {name!r} has the shape {arrays[name].shape}, but the weights "
+                       f"have {shape}: each weight moves by its own gradient, so the shape stays the same.")
+    return arrays
+
+
+def _wrong_step(results, wrong) -> Fail:
+    """What the wrong steps were: a usual mistake made in every case, a weight never moved, or the first wrong one."""
+    for mistake, formula in STEP_MISTAKES.items():
+        if all(np.allclose(r[3][n], formula(r[0][n], r[1][n], r[2]), rtol=1e-9, atol=1e-9)
+               for r in results for n in SHAPES):
+            return Fail(f"Your gradient step is not right yet: {mistake}.")
+    for name in SHAPES:
+        if all(np.allclose(r[3][name], r[0][name], rtol=0, atol=1e-12) for r in results):
+            return Fail(f"Your gradient_step left {name!r} as it was: every weight moves, "
+                        "weights[name] - learning_rate * gradients[name] for each name.")
+    weights, gradients, lr, arrays = wrong
+    name = next(n for n in SHAPES if not np.allclose(arrays[n], weights[n] - lr * gradients[n]))
+    index = np.unravel_index(np.argmax(np.abs(arrays[name] - (weights[name] - lr * gradients[name]))),
+                             weights[name].shape)
+    where = f"{name}{list(map(int, index))}"
+    return Fail(f"With learning_rate={lr}: weight {where} was {weights[name][index]:g} and its gradient "
+                f"{gradients[name][index]:g}, so the new weight is {weights[name][index]:g} - {lr} x "
+                f"{gradients[name][index]:g} = {weights[name][index] - lr * gradients[name][index]:.6g}, but "
+                f"yours is {arrays[name][index]:.6g}.")
 
 
 def _network_actions(student, asked) -> list[int]:
