@@ -25,7 +25,8 @@ def _is_cell(filename: str) -> bool:
 
 def _answer_frame(error: BaseException):
     """(function, line, code) of the innermost frame from another cell than the demo's own: the answer."""
-    cells = [(frame, line) for frame, line in traceback.walk_tb(error.__traceback__) if _is_cell(frame.f_code.co_filename)]
+    cells = [(frame, line) for frame, line in traceback.walk_tb(error.__traceback__)
+             if _is_cell(frame.f_code.co_filename)]
     answer = [(frame, line) for frame, line in cells if frame.f_code.co_filename != cells[0][0].f_code.co_filename]
     if not answer:
         return None
@@ -46,7 +47,10 @@ def stopped_message(error: BaseException, exercise: str | None = None) -> str | 
         what += f"\n   line {line} {where}: {code}" if code else ""
     elif not isinstance(error, InvalidActionError):
         return None
-    whose, where = (f"your {exercise} answer", f"the {exercise} cell") if exercise else ("your answer above", "its cell")
+    if exercise:
+        whose, where = f"your {exercise} answer", f"the {exercise} cell"
+    else:
+        whose, where = "your answer above", "its cell"
     return (f"❌ This cell stopped because of {whose}: {what}\n"
             f"→ Fix it in {where} (its check says more), run that cell, then run this one again.")
 

@@ -2,8 +2,9 @@
 
 :func:`outcome_shares` plays new games against the random (or perfect) player and gives the share
 of wins, draws and losses: the same measure for every player, so players can be compared.
-:func:`format_shares` says them in words. :func:`plot_experiments` draws the training scores of several experiments on one plot (the
-average over the seeds of each), and :func:`experiment_table` sums up their test games.
+:func:`format_shares` says them in words. :func:`plot_experiments` draws the training scores of
+several experiments on one plot (the average over the seeds of each), and :func:`experiment_table`
+sums up their test games.
 
 An experiment's results are a list with one dict per seed, as the lesson's ``run_experiment``
 gives: ``{"win": ..., "draw": ..., "loss": ..., "scores": [score of every training game]}``.

@@ -240,7 +240,8 @@ class Trainer:
         self.sliders: dict[str, widgets.Widget] = {}
         rows = []
         for name, (label, low, high, step, value, help_text) in sliders.items():
-            kind = widgets.IntSlider if all(isinstance(v, int) for v in (low, high, step, value)) else widgets.FloatSlider
+            whole = all(isinstance(v, int) for v in (low, high, step, value))
+            kind = widgets.IntSlider if whole else widgets.FloatSlider
             options = {} if kind is widgets.IntSlider else {"readout_format": ".3f" if step < 0.01 else ".2f"}
             slider = kind(value=value, min=low, max=high, step=step, description=label, continuous_update=False,
                           style={"description_width": "120px"}, layout=widgets.Layout(width="420px"), **options)

@@ -172,26 +172,11 @@ def plot_q_table(q, env=None, *, desc=None, title: str = "What the agent learned
         for c in range(ncol):
             kind = rows[r][c]
             if kind in "HG":  # the game ends here: nothing to choose, no value to learn
-                colour = "#404040" if kind == "H" else "#f2c14e"
-                ax.add_patch(_square(r, c, colour))
-                ax.text(c, r, _CELL_NAMES[kind], ha="center", va="center", fontsize=10,
-                        color="white" if kind == "H" else "black", fontweight="bold")
+                _draw_end_square(ax, r, c, kind)
                 continue
-            values = q[r * ncol + c]
-            shade = (best[r, c] - low) / (high - low)
-            red, green, blue, _ = cmap(shade)
+            red, green, blue, _ = cmap((best[r, c] - low) / (high - low))
             ink = "white" if 0.299 * red + 0.587 * green + 0.114 * blue < 0.5 else "black"
-            if np.all(values == values[0]):
-                arrow = "·"
-            else:
-                arrow = "".join(ARROWS[a] for a in np.flatnonzero(values == values.max()))
-            ax.text(c, r - (0.08 if show_values else 0), arrow, ha="center", va="center",
-                    fontsize=20 if len(arrow) == 1 else 13, color=ink)
-            if show_values:
-                ax.text(c, r + 0.3, f"{best[r, c]:.2f}", ha="center", va="center", fontsize=8, color=ink)
-            if kind == "S":
-                ax.text(c - 0.44, r - 0.44, "start", ha="left", va="top", fontsize=8, color=ink,
-                        fontweight="bold")
+            _draw_choice_square(ax, r, c, kind, q[r * ncol + c], ink, show_values)
     for x in np.arange(0.5, ncol - 1, 1):
         ax.axvline(x, color="#b0b0b0", linewidth=1.5, zorder=2)
     for y in np.arange(0.5, nrow - 1, 1):
@@ -200,6 +185,29 @@ def plot_q_table(q, env=None, *, desc=None, title: str = "What the agent learned
     ax.set_yticks([])
     ax.set_title(title)
     return fig
+
+
+def _draw_end_square(ax, r: int, c: int, kind: str) -> None:
+    """A hole or the goal: a dark or gold square with its name."""
+    colour = "#404040" if kind == "H" else "#f2c14e"
+    ax.add_patch(_square(r, c, colour))
+    ax.text(c, r, _CELL_NAMES[kind], ha="center", va="center", fontsize=10,
+            color="white" if kind == "H" else "black", fontweight="bold")
+
+
+def _draw_choice_square(ax, r: int, c: int, kind: str, values, ink: str, show_values: bool) -> None:
+    """A square where the agent chooses: the arrow of its best move (a dot if it has none yet)."""
+    if np.all(values == values[0]):
+        arrow = "·"
+    else:
+        arrow = "".join(ARROWS[a] for a in np.flatnonzero(values == values.max()))
+    ax.text(c, r - (0.08 if show_values else 0), arrow, ha="center", va="center",
+            fontsize=20 if len(arrow) == 1 else 13, color=ink)
+    if show_values:
+        ax.text(c, r + 0.3, f"{values.max():.2f}", ha="center", va="center", fontsize=8, color=ink)
+    if kind == "S":
+        ax.text(c - 0.44, r - 0.44, "start", ha="left", va="top", fontsize=8, color=ink,
+                fontweight="bold")
 
 
 def _square(row: int, col: int, colour: str):

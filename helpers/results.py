@@ -93,10 +93,11 @@ def save_results(lesson: str, **values) -> Path | None:
     newer value). When the folder cannot be written, it says so and carries on: nothing in a
     lesson depends on the file. Returns the file's path, or ``None`` if it could not be saved.
 
-    >>> save_results("02-example", agent=object())
+    >>> save_results("02-example", agent=object())  # doctest: +NORMALIZE_WHITESPACE
     Traceback (most recent call last):
     ...
-    helpers.results.ResultsError: agent is object, which cannot be saved. Save plain numbers, text, lists or dictionaries of them: for example the agent's scores, not the agent itself.
+    helpers.results.ResultsError: agent is object, which cannot be saved. Save plain numbers, text, lists or
+    dictionaries of them: for example the agent's scores, not the agent itself.
     """
     if not isinstance(lesson, str) or not LESSON_FOLDER.match(lesson):
         raise ResultsError(f"The lesson must be the name of its folder, such as '07-q-learning', not {lesson!r}.")
@@ -169,7 +170,8 @@ class Gathered:
         notes = [f"{file}: {what}" for file, what in self.problems]
         if self.missing:
             notes.append("No results yet from lesson " + ", ".join(f"{n:02d} ({why})" for n, why in self.missing)
-                         + ". Run those lessons to the end (their results are saved as they run), then run this cell again.")
+                         + ". Run those lessons to the end (their results are saved as they run), "
+                         "then run this cell again.")
         return notes
 
     def __str__(self) -> str:
@@ -185,7 +187,8 @@ class Gathered:
         rows = self.rows()
         html = "<p>No saved results found yet.</p>"
         if rows:
-            body = "".join(f"<tr><td>{escape(a)}</td><td>{escape(b)}</td><td style='text-align:left'>{escape(c)}</td></tr>"
+            body = "".join(f"<tr><td>{escape(a)}</td><td>{escape(b)}</td>"
+                           f"<td style='text-align:left'>{escape(c)}</td></tr>"
                            for a, b, c in rows)
             html = f"<table><tr><th>lesson</th><th>result</th><th>value</th></tr>{body}</table>"
         return html + "".join(f"<p>{escape(note)}</p>" for note in self.notes())

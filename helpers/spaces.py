@@ -164,10 +164,12 @@ def action_problem(action, space: spaces.Space, names: dict[int, str] | None = N
         except (TypeError, ValueError):
             return f"{shown}, but this game wants {wanted}."
         if array.shape != space.shape:
-            number = isinstance(action, (int, float, np.number, np.ndarray)) and not isinstance(action, (bool, np.bool_))
+            number = (isinstance(action, (int, float, np.number, np.ndarray))
+                      and not isinstance(action, (bool, np.bool_)))
             if number and array.shape == () and space.shape == (1,) and np.isfinite(array):
                 # a bare number where a list of one is wanted
-                return f"{shown}, but this game wants {wanted}: put the number in a list, like [{round(float(array), 2)!r}]."
+                return (f"{shown}, but this game wants {wanted}: put the number in a list, "
+                        f"like [{round(float(array), 2)!r}].")
             return f"{shown}, but this game wants {wanted}."
         if not np.all(np.isfinite(array)):
             return f"{shown}, which contains nan or infinity: this game wants {wanted}."

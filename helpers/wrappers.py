@@ -23,10 +23,11 @@ class ValidateAction(gym.Wrapper, gym.utils.RecordConstructorArgs):
         >>> import gymnasium as gym
         >>> env = ValidateAction(gym.make("CartPole-v1"))
         >>> _ = env.reset(seed=0)
-        >>> env.step(2)
+        >>> env.step(2)  # doctest: +NORMALIZE_WHITESPACE
         Traceback (most recent call last):
         ...
-        helpers.wrappers.InvalidActionError: CartPole-v1: your agent returned 2 (a whole number), which is out of range: this game wants one whole number: 0 (push left) or 1 (push right).
+        helpers.wrappers.InvalidActionError: CartPole-v1: your agent returned 2 (a whole number), which is out
+        of range: this game wants one whole number: 0 (push left) or 1 (push right).
     """
 
     def __init__(self, env: gym.Env, action_names: dict[int, str] | None = None):

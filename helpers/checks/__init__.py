@@ -7,10 +7,11 @@ was wrong, what to try, wrapped to fit the page.
 
 >>> def stub():
 ...     raise NotImplementedError()
->>> attempt(stub, exercise="Exercise 1")
+>>> attempt(stub, exercise="Exercise 1")  # doctest: +NORMALIZE_WHITESPACE
 Traceback (most recent call last):
 ...
-helpers.checks.CheckFailed: Exercise 1 isn't done yet: its cell still says `raise NotImplementedError()`. Replace that line with your code, run the cell, then run this test again.
+helpers.checks.CheckFailed: Exercise 1 isn't done yet: its cell still says `raise NotImplementedError()`.
+Replace that line with your code, run the cell, then run this test again.
 >>> print(render_failure("your agent pushed left.", "Exercise 2"))
 ❌ Exercise 2 is not right yet (CheckFailed)
 your agent pushed left.
@@ -51,7 +52,8 @@ def render_failure(message: str, exercise: str | None = None, width: int = WIDTH
     """
     done = not not_done
     if exercise:
-        title = f"❌ {exercise} is not right yet (CheckFailed)" if done else f"⏳ {exercise} is not done yet (CheckFailed)"
+        title = (f"❌ {exercise} is not right yet (CheckFailed)" if done
+                 else f"⏳ {exercise} is not done yet (CheckFailed)")
     else:
         title = "❌ Not right yet (CheckFailed)" if done else "⏳ Not done yet (CheckFailed)"
     lines = [title]

@@ -7,10 +7,11 @@ nothing in the games it is scored on. A wrong agent gets a message that names th
 >>> class AlwaysRight:
 ...     def __init__(self, env): self.env = env
 ...     def get_action(self, state): return 1
->>> check_leaning_agent(AlwaysRight)
+>>> check_leaning_agent(AlwaysRight)  # doctest: +NORMALIZE_WHITESPACE
 Traceback (most recent call last):
 ...
-helpers.checks.CheckFailed: When the pole leaned left (angle -0.05) your agent pushed right. Push the way the pole leans, however little: the angle is state[2], and action 0 pushes left.
+helpers.checks.CheckFailed: When the pole leaned left (angle -0.05) your agent pushed right. Push the way the
+pole leans, however little: the angle is state[2], and action 0 pushes left.
 """
 
 from __future__ import annotations

@@ -135,13 +135,7 @@ class KernelSession:
         """Answer one question of the judge's."""
         op = message.get("op")
         if op == "batch":  # several calls in one round trip (the games a check plays side by side)
-            replies = []
-            for call in message.get("calls", []):
-                replies.append(self.handle(call) if call.get("op") in ("call", "call_method") else
-                               {"op": "reply", "crash": f"unknown question in a batch {call.get('op')!r}"})
-                if "value" not in replies[-1] and "handle" not in replies[-1]:
-                    break  # the first problem ends the batch, as it would end a game
-            return {"op": "reply", "replies": replies}
+            return self._handle_batch(message)
         try:
             if op == "make_env":
                 import helpers
@@ -156,6 +150,19 @@ class KernelSession:
             kwargs = untag(message.get("kwargs", {}), self._resolve)
         except Exception as error:  # a malformed question is the judge's mistake
             return {"op": "reply", "crash": f"{type(error).__name__}: {error}"}
+        return self._answer_call(op, message, target, args, kwargs)
+
+    def _handle_batch(self, message):
+        replies = []
+        for call in message.get("calls", []):
+            replies.append(self.handle(call) if call.get("op") in ("call", "call_method") else
+                           {"op": "reply", "crash": f"unknown question in a batch {call.get('op')!r}"})
+            if "value" not in replies[-1] and "handle" not in replies[-1]:
+                break  # the first problem ends the batch, as it would end a game
+        return {"op": "reply", "replies": replies}
+
+    def _answer_call(self, op, message, target, args, kwargs):
+        """Run the student's code the question asks for: what it gives back, or how it failed."""
         named = message.get("target") if type(message.get("target")) is str else None
         label = message.get("label") or named or type(target).__name__
         try:

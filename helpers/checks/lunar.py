@@ -7,10 +7,12 @@ average and the tier it missed:
 >>> class FreeFall:
 ...     def __init__(self, env): self.env = env
 ...     def get_action(self, state): return 0
->>> check_pilot(FreeFall)
+>>> check_pilot(FreeFall)  # doctest: +NORMALIZE_WHITESPACE
 Traceback (most recent call last):
 ...
-helpers.checks.CheckFailed: Your pilot averaged -139.2 over 10 games (worst -215.2, best -107.5); it needs -120 or more (a random pilot averages about -190). Look at how it crashes: is it falling too fast (state[3]), or tipping over (state[4] and state[5])?
+helpers.checks.CheckFailed: Your pilot averaged -139.2 over 10 games (worst -215.2, best -107.5); it needs
+-120 or more (a random pilot averages about -190). Look at how it crashes: is it falling too fast (state[3]),
+or tipping over (state[4] and state[5])?
 """
 
 from __future__ import annotations

@@ -7,10 +7,11 @@ it knows. A wrong answer gets a message that names the mistake:
 >>> class FullThrottle:
 ...     def __init__(self, env): self.env = env
 ...     def get_action(self, state): return 2
->>> check_random_agent(FullThrottle)
+>>> check_random_agent(FullThrottle)  # doctest: +NORMALIZE_WHITESPACE
 Traceback (most recent call last):
 ...
-helpers.checks.CheckFailed: Your agent chose 2 (accelerate right) every time in 800 moves: a random agent picks each of the 3 actions by chance.
+helpers.checks.CheckFailed: Your agent chose 2 (accelerate right) every time in 800 moves: a random agent
+picks each of the 3 actions by chance.
 """
 
 from __future__ import annotations

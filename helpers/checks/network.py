@@ -9,10 +9,11 @@ A network's weights are a dict of numpy arrays: ``{"hidden": 8 x 4, "output": 8}
 
 >>> def unfinished(weights, state):
 ...     raise NotImplementedError()
->>> check_forward(unfinished)
+>>> check_forward(unfinished)  # doctest: +NORMALIZE_WHITESPACE
 Traceback (most recent call last):
 ...
-helpers.checks.CheckFailed: Exercise 1 isn't done yet: its cell still says `raise NotImplementedError()`. Replace that line with your code, run the cell, then run this test again.
+helpers.checks.CheckFailed: Exercise 1 isn't done yet: its cell still says `raise NotImplementedError()`.
+Replace that line with your code, run the cell, then run this test again.
 """
 
 from __future__ import annotations

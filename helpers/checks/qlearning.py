@@ -9,10 +9,11 @@ A checker given a stub says the exercise is not started:
 
 >>> def unfinished(epsilon, epsilon_decay, epsilon_min):
 ...     raise NotImplementedError()
->>> check_decay_epsilon(unfinished)
+>>> check_decay_epsilon(unfinished)  # doctest: +NORMALIZE_WHITESPACE
 Traceback (most recent call last):
 ...
-helpers.checks.CheckFailed: Exercise 3 isn't done yet: its cell still says `raise NotImplementedError()`. Replace that line with your code, run the cell, then run this test again.
+helpers.checks.CheckFailed: Exercise 3 isn't done yet: its cell still says `raise NotImplementedError()`.
+Replace that line with your code, run the cell, then run this test again.
 """
 
 from __future__ import annotations

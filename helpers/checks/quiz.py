@@ -5,10 +5,11 @@ says what to fix. Answers are words: capitals, spaces, dashes and a trailing "le
 matter, and a typo gets a message that lists the words allowed. Each check lists every wrong
 answer, with why it is wrong, rather than stopping at the first:
 
->>> check_workflow([])
+>>> check_workflow([])  # doctest: +NORMALIZE_WHITESPACE
 Traceback (most recent call last):
 ...
-helpers.checks.CheckFailed: Exercise 3 isn't done yet: workflow is an empty list. Put the five steps in it, first to last.
+helpers.checks.CheckFailed: Exercise 3 isn't done yet: workflow is an empty list. Put the five steps in it,
+first to last.
 """
 
 from __future__ import annotations

@@ -11,10 +11,11 @@ tested with, and fails only when something is missing or too old to work:
 :func:`check_average_score` grades the warm-up function on lists of scores of your choosing, and
 names the mistake when an answer is wrong (here, a function that is not an average at all):
 
->>> check_average_score(max, [[10, 20]])
+>>> check_average_score(max, [[10, 20]])  # doctest: +NORMALIZE_WHITESPACE
 Traceback (most recent call last):
 ...
-helpers.checks.CheckFailed: average_score([10, 20]) returned 20, which is just one of the scores. The average uses all of them: add them all up (30), then divide by 2.
+helpers.checks.CheckFailed: average_score([10, 20]) returned 20, which is just one of the scores. The average
+uses all of them: add them all up (30), then divide by 2.
 """
 
 from __future__ import annotations

@@ -10,10 +10,11 @@ A checker given a stub says the exercise is not started:
 
 >>> def unfinished(settings, seeds, games, opponent="random", first_player="agent"):
 ...     raise NotImplementedError()
->>> check_run_experiment(unfinished)
+>>> check_run_experiment(unfinished)  # doctest: +NORMALIZE_WHITESPACE
 Traceback (most recent call last):
 ...
-helpers.checks.CheckFailed: Exercise 2 isn't done yet: its cell still says `raise NotImplementedError()`. Replace that line with your code, run the cell, then run this test again.
+helpers.checks.CheckFailed: Exercise 2 isn't done yet: its cell still says `raise NotImplementedError()`.
+Replace that line with your code, run the cell, then run this test again.
 """
 
 from __future__ import annotations

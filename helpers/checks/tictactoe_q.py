@@ -10,10 +10,11 @@ A checker given a stub says the exercise is not started:
 
 >>> def unfinished(board):
 ...     raise NotImplementedError()
->>> check_board_key(unfinished)
+>>> check_board_key(unfinished)  # doctest: +NORMALIZE_WHITESPACE
 Traceback (most recent call last):
 ...
-helpers.checks.CheckFailed: Exercise 1 isn't done yet: its cell still says `raise NotImplementedError()`. Replace that line with your code, run the cell, then run this test again.
+helpers.checks.CheckFailed: Exercise 1 isn't done yet: its cell still says `raise NotImplementedError()`.
+Replace that line with your code, run the cell, then run this test again.
 """
 
 from __future__ import annotations

@@ -59,26 +59,33 @@ def to_plain(value, _depth=0):
     if kind is list or kind is tuple:
         return [to_plain(v, _depth + 1) for v in value]
     if kind is dict:
-        out = {}
-        for key, item in value.items():
-            if type(key) is not str:
-                raise NotPlain(f"a dict with a key that is not a string ({type(key).__name__})")
-            out[key] = to_plain(item, _depth + 1)
-        return out
+        return _dict_to_plain(value, _depth)
     np = _numpy()
-    if np is not None:
-        if kind is np.ndarray:
-            if value.dtype.kind not in "biuf":
-                return to_plain(value.tolist(), _depth + 1)
-            return to_plain(value.tolist(), _depth + 1)
-        if isinstance(value, np.generic) and kind.__module__ == "numpy":
-            return to_plain(value.item(), _depth + 1)
+    if np is not None and kind is np.ndarray:
+        return to_plain(value.tolist(), _depth + 1)
+    if np is not None and isinstance(value, np.generic) and kind.__module__ == "numpy":
+        return to_plain(value.item(), _depth + 1)
+    raise _why_not_plain(value, np)
+
+
+def _dict_to_plain(value, _depth):
+    out = {}
+    for key, item in value.items():
+        if type(key) is not str:
+            raise NotPlain(f"a dict with a key that is not a string ({type(key).__name__})")
+        out[key] = to_plain(item, _depth + 1)
+    return out
+
+
+def _why_not_plain(value, np):
+    """The error for a value that is no plain type: a subclass of one is refused, any other object is unplain."""
+    kind = type(value)
     for base in (bool, int, float, str, bytes, list, tuple, dict):
         if isinstance(value, base):
-            raise NotPlain(f"a `{kind.__name__}` (a kind of {base.__name__} made by your code)")
+            return NotPlain(f"a `{kind.__name__}` (a kind of {base.__name__} made by your code)")
     if np is not None and isinstance(value, (np.ndarray, np.generic)):
-        raise NotPlain(f"a `{kind.__name__}` (a kind of numpy value made by your code)")
-    raise Unplain(f"a {kind.__name__} object")
+        return NotPlain(f"a `{kind.__name__}` (a kind of numpy value made by your code)")
+    return Unplain(f"a {kind.__name__} object")
 
 
 def untag(value, resolve=None):

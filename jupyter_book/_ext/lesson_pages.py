@@ -16,8 +16,8 @@ Only an exercise cell may raise (NotImplementedError) and only a visible test ce
 (CheckFailed). Any other error is a bug in the lesson: the build warns, so ``-W`` fails.
 
 Runs are cached in ``_build/.lesson-cache``, keyed by the lesson folder, ``helpers/``, ``judge/``
-(the checks' verdicts) and ``requirements.txt``, so a rebuild after editing a page of prose takes seconds. A lesson page's
-download button gives the student notebook as it is in ``notebooks/``.
+(the checks' verdicts) and ``requirements.txt``, so a rebuild after editing a page of prose takes
+seconds. A lesson page's download button gives the student notebook as it is in ``notebooks/``.
 
 >>> collapse_carriage_returns("Training:  50%\\rTraining: 100%\\ndone\\n")
 'Training: 100%\\ndone\\n'
@@ -73,9 +73,13 @@ def run_lesson(notebook: Path, timeout: int) -> nbformat.NotebookNode:
         # Local sockets (ipc) rather than TCP ports: nothing listens on the network, and the kernel
         # does not warn about unencrypted TCP.
         manager = AsyncKernelManager(
-            kernel_name=nb.metadata.get("kernelspec", {}).get("name", "python3"), transport="ipc", ip=str(Path(tmp) / "kernel")
+            kernel_name=nb.metadata.get("kernelspec", {}).get("name", "python3"),
+            transport="ipc",
+            ip=str(Path(tmp) / "kernel"),
         )
-        client = NotebookClient(nb, km=manager, timeout=timeout, allow_errors=True, resources={"metadata": {"path": str(work)}})
+        client = NotebookClient(
+            nb, km=manager, timeout=timeout, allow_errors=True, resources={"metadata": {"path": str(work)}}
+        )
         asyncio.run(_execute(client, manager))  # one event loop per thread: lessons run side by side
     return nb
 
@@ -277,14 +281,19 @@ def _check_no_solutions(notebook: Path) -> None:
 def build_lesson_pages(app: Sphinx, config) -> None:
     srcdir = Path(app.srcdir)
     notebooks = (srcdir / config.lesson_notebooks).resolve()
-    repo = notebooks.parent
     pages = srcdir / config.lesson_pages
-    cache = srcdir / "_build" / ".lesson-cache"
-    cache.mkdir(parents=True, exist_ok=True)
     lessons = find_lessons(notebooks)
     if not lessons:
         logger.warning(f"[lessons] no lesson notebooks found in {notebooks}", type="lessons", subtype="missing")
+    runs = _run_lessons(lessons, srcdir / "_build" / ".lesson-cache", notebooks.parent, config)
+    wanted = _write_pages(lessons, runs, pages, config)
+    if pages.is_dir():  # lessons that were removed or renamed
+        _remove_unwanted(pages, wanted)
 
+
+def _run_lessons(lessons: list[Path], cache: Path, repo: Path, config) -> dict[str, Path]:
+    """Run every lesson whose cached run is out of date; give each lesson's cached run."""
+    cache.mkdir(parents=True, exist_ok=True)
     runs: dict[str, Path] = {}
     to_run = []
     for notebook in lessons:
@@ -304,7 +313,11 @@ def build_lesson_pages(app: Sphinx, config) -> None:
 
     with ThreadPoolExecutor(max_workers=max(1, config.lesson_jobs)) as pool:
         list(pool.map(run_and_cache, to_run))
+    return runs
 
+
+def _write_pages(lessons: list[Path], runs: dict[str, Path], pages: Path, config) -> set[Path]:
+    """Write each lesson's page (and the files its prose links to); give the paths written."""
     depth = len(Path(config.lesson_pages).parts) + 1
     guide = "../" * depth + "student-guide.html#open-a-lesson-in-jupyterlab"
     wanted = set()
@@ -322,12 +335,16 @@ def build_lesson_pages(app: Sphinx, config) -> None:
                 copy_target = pages / notebook.stem / extra.relative_to(notebook.parent)
                 _write_if_changed(copy_target, extra.read_bytes())
                 wanted.add(copy_target)
-    if pages.is_dir():  # lessons that were removed or renamed
-        for path in sorted(pages.rglob("*"), reverse=True):
-            if path.is_file() and path not in wanted:
-                path.unlink()
-            elif path.is_dir() and not any(path.iterdir()):
-                path.rmdir()
+    return wanted
+
+
+def _remove_unwanted(pages: Path, wanted: set[Path]) -> None:
+    """Delete the files no lesson wrote any more, and the folders that leaves empty."""
+    for path in sorted(pages.rglob("*"), reverse=True):
+        if path.is_file() and path not in wanted:
+            path.unlink()
+        elif path.is_dir() and not any(path.iterdir()):
+            path.rmdir()
 
 
 def fix_launch_buttons(app: Sphinx, pagename: str, templatename: str, context: dict, doctree) -> None:
