@@ -145,11 +145,13 @@ ATTENTION = {
                      "replaced")],
     ("l1", "ivy"): [("handed in the lesson untouched", "every answer is as it was given out, so it scored 0 of 7: "
                      "perhaps the student uploaded the file they downloaded, not the one they worked in")],
-    ("l1", "jon"): [("handed in a file that is not a notebook", "l1.pdf instead of l1.ipynb: ask for the notebook file")],
+    ("l1", "jon"): [("handed in a file that is not a notebook",
+                     "l1.pdf instead of l1.ipynb: ask for the notebook file")],
     ("l1", "kim"): [("handed in a file that is not a notebook", "sent l1.docx (in the LMS download, not collected) "
                      "instead of l1.ipynb: ask for the notebook file")],
     ("l1", "lea"): [("missing notebook", "nothing handed in")],
-    ("l1", "zed"): [("handed in a file that is not a notebook", "l1.pdf instead of l1.ipynb: ask for the notebook file")],
+    ("l1", "zed"): [("handed in a file that is not a notebook",
+                     "l1.pdf instead of l1.ipynb: ask for the notebook file")],
     ("l2", "dan"): [("missing notebook", "no l2.ipynb; found l2 (1).ipynb (rename it to l2.ipynb and grade again)")],
     ("l2", "hal"): [("handed in the lesson untouched", "every answer is as it was given out, so it scored 0 of 5: "
                      "perhaps the student uploaded the file they downloaded, not the one they worked in")],
@@ -196,30 +198,47 @@ def build_course(root: Path) -> Path:
         for lesson, cells in SOURCES.items():
             gb.add_assignment(lesson, duedate=DUE if lesson == "l1" else None)
             gb.add_notebook(lesson, lesson)
-            for cell, given in zip(cells, release(cells)):  # what SaveCells keeps: the release's answers
-                meta = cell.metadata.get("nbgrader", {})
-                if not meta:
-                    continue
-                name = meta["grade_id"]
-                if meta.get("grade"):
-                    gb.add_grade_cell(name, lesson, lesson, max_score=meta["points"], cell_type=cell.cell_type)
-                gb.add_source_cell(name, lesson, lesson, cell_type=cell.cell_type, checksum="x",
-                                   locked=meta.get("locked", False),
-                                   source=given.source if meta.get("solution") else cell.source)
-                if meta.get("solution"):
-                    gb.add_solution_cell(name, lesson, lesson)
-            for sid, (scores, how) in PLAN[lesson].items():
-                gb.add_submission(lesson, sid, timestamp=LATE.get((lesson, sid), datetime(2025, 3, 1, 9, 0)))
-                for name, score in scores.items():
-                    grade = gb.find_grade(name, lesson, lesson, sid)
-                    if name == "w" and how == "answers":
-                        if score is not None:
-                            grade.manual_score, grade.needs_manual_grade = float(score), False
-                        else:
-                            grade.needs_manual_grade = True
-                    else:
-                        grade.auto_score, grade.needs_manual_grade = float(score), False
-                gb.db.commit()
+            add_cells(gb, lesson, cells)
+            add_submissions(gb, lesson)
+    write_submissions(root)
+    write_odd_hand_ins(root)
+    return root
+
+
+def add_cells(gb, lesson, cells):
+    """The lesson's graded, source and solution cells in the gradebook."""
+    for cell, given in zip(cells, release(cells)):  # what SaveCells keeps: the release's answers
+        meta = cell.metadata.get("nbgrader", {})
+        if not meta:
+            continue
+        name = meta["grade_id"]
+        if meta.get("grade"):
+            gb.add_grade_cell(name, lesson, lesson, max_score=meta["points"], cell_type=cell.cell_type)
+        gb.add_source_cell(name, lesson, lesson, cell_type=cell.cell_type, checksum="x",
+                           locked=meta.get("locked", False),
+                           source=given.source if meta.get("solution") else cell.source)
+        if meta.get("solution"):
+            gb.add_solution_cell(name, lesson, lesson)
+
+
+def add_submissions(gb, lesson):
+    """Each planned student's submission of the lesson, with its scores."""
+    for sid, (scores, how) in PLAN[lesson].items():
+        gb.add_submission(lesson, sid, timestamp=LATE.get((lesson, sid), datetime(2025, 3, 1, 9, 0)))
+        for name, score in scores.items():
+            grade = gb.find_grade(name, lesson, lesson, sid)
+            if name == "w" and how == "answers":
+                if score is not None:
+                    grade.manual_score, grade.needs_manual_grade = float(score), False
+                else:
+                    grade.needs_manual_grade = True
+            else:
+                grade.auto_score, grade.needs_manual_grade = float(score), False
+        gb.db.commit()
+
+
+def write_submissions(root: Path):
+    """The planned students' notebooks, as submitted and as autograded (with their notes)."""
     for lesson, plan in PLAN.items():
         for sid, (_, how) in plan.items():
             nb = handed_in(SOURCES[lesson], how)
@@ -231,6 +250,10 @@ def build_course(root: Path) -> Path:
                 add_note(nb, kind, detail, cell=cell)
             (root / "autograded" / sid / lesson).mkdir(parents=True)
             nbformat.write(nb, str(root / "autograded" / sid / lesson / f"{lesson}.ipynb"))
+
+
+def write_odd_hand_ins(root: Path):
+    """What grading cannot import: PDFs, a renamed notebook, and the LMS collect report's problems."""
     pdf = root / "submitted" / "jon" / "l1"
     pdf.mkdir(parents=True)
     (pdf / "l1.pdf").write_bytes(b"%PDF-1.4 printed from the browser")
@@ -249,7 +272,6 @@ def build_course(root: Path) -> Path:
         writer.writerow([FRANK, "", "", 'no student called "Frank Nobody" in the gradebook'])
         writer.writerow([KIM_FILE, "kim", "", "not a notebook (only .ipynb files are collected)"])
         writer.writerow(["INTRO-l1/Amy Example_4001_assignsubmission_file/l1.ipynb", "amy", "l1.ipynb", ""])
-    return root
 
 
 pytestmark = pytest.mark.filterwarnings("ignore::sqlalchemy.exc.SAWarning")  # nbgrader's add_submission
@@ -372,64 +394,99 @@ def check_every_claim(page_text: str, course: Path, lessons=None) -> Page:
     rates = [(lesson, name, p / n) for lesson, r in results.items() for name, (p, n) in r.items() if n]
     failing = sorted((r for r in rates if r[2] < 0.5), key=lambda r: (r[2], r[0], r[1]))
     lowest = sorted(rates, key=lambda r: (r[2], r[0], r[1]))[:3]
+    check_paragraphs(page, course, truth, expected_attention, rates, failing)
+    check_attention_table(page, truth, expected_attention)
+    check_exercise_tables(page, truth, results, failing or lowest)
+    check_scores_table(page, truth)
+    return page
 
-    # every sentence of every paragraph is one the report is allowed to say, and true
+
+FIXED_SENTENCES = (
+    "The lowest pass rates:", "The same table is in the CSV file beside this page.",
+    "An empty score: not handed in (the total counts it as 0).",
+    "An exercise is passed with all its points, a written answer with at least half of them.",
+    "Scores are those in the gradebook now, written answers included once graded.",
+)
+
+
+def check_paragraphs(page, course, truth, expected_attention, rates, failing):
+    """Every sentence of every paragraph is one the report is allowed to say, and true."""
     checked = 0
     for section, text in page.paragraphs:
         lesson = section[len("lesson-"):] if section and section.startswith("lesson-") else None
-        t = truth["lessons"].get(lesson)
         for s in sentences(text):
-            if m := re.fullmatch(r"(\d+) students?, (\d+) lessons?\.", s):
-                assert (int(m[1]), int(m[2])) == (len(truth["students"]), len(shown)), s
-            elif m := re.fullmatch(r"Made (\d{4}-\d\d-\d\d \d\d:\d\d) from the gradebook\.", s):
-                assert m[1] == f"{MADE:%Y-%m-%d %H:%M}", s
-            elif m := re.fullmatch(r"(\d+) hand-ins? needs? a look, the most serious first\.", s):
-                assert int(m[1]) == len(expected_attention) > 0, s
-            elif s == "None: every student handed in on time and every notebook ran normally.":
-                assert not expected_attention
-            elif m := re.fullmatch(r"(\d+) exercises? (?:was|were) passed by fewer than half of the students "
-                                   r"graded on (?:it|them):", s):
-                assert int(m[1]) == len(failing) > 0, s
-            elif s == "None: every exercise was passed by at least half of the students graded on it.":
-                assert rates and not failing, s
-            elif s == "No exercise has been graded yet.":
-                assert not rates
-            elif m := re.fullmatch(r"(\d+) of (\d+) students? handed in(?:; average ([\d.]+) and median ([\d.]+) "
-                                   r"out of ([\d.]+))?\.", s):
-                totals = [sum(v or 0 for v in scores.values()) for scores in t["hand_ins"].values()]
-                assert (int(m[1]), int(m[2])) == (len(t["hand_ins"]), len(truth["students"])), s
-                if totals:
-                    assert float(m[3]) == pytest.approx(statistics.mean(totals), abs=0.05), s
-                    assert float(m[4]) == pytest.approx(statistics.median(totals)), s
-                    assert float(m[5]) == t["max"], s
-                else:
-                    assert m[3] is None
-            elif m := re.fullmatch(r"Due (\w+day \d+ \w+ \d{4}, \d\d:\d\d .+)\.", s):
-                assert m[1] == show_time(t["due"], *teacher_zone("")), s  # the test course sets no zone
-            elif m := re.fullmatch(r"(\d+) of the (\d+) who handed in passed every exercise( graded so far)?\.", s):
-                everything = sum(all(_passes(scores[g], p, w) is not False for g, (p, w) in t["cells"].items())
-                                 for scores in t["hand_ins"].values())
-                pending = sum(v is None for scores in t["hand_ins"].values() for v in scores.values())
-                assert (int(m[1]), int(m[2]), bool(m[3])) == (everything, len(t["hand_ins"]), pending > 0), s
-            elif m := re.fullmatch(r"(\d+) written answers? (?:is|are) still to grade in the formgrader\.", s):
-                pending = sum(v is None for scores in t["hand_ins"].values() for v in scores.values())
-                assert int(m[1]) == pending > 0, s
-            elif m := re.fullmatch(r"Files in the LMS download that were not collected "
-                                   r"\(downloaded/(\S+)/collect-report\.csv\):", s):
-                listed = [text for sec, text in page.items if sec == section]
-                with open(course / "downloaded" / m[1] / "collect-report.csv", encoding="utf-8") as f:
-                    rows = [r for r in csv.DictReader(f) if not r["collected_as"]]
-                assert m[1] == lesson and listed == [f"{r['file']}: {r['problem']}" for r in rows], s
-            else:
-                assert s in ("The lowest pass rates:", "The same table is in the CSV file beside this page.",
-                             "An empty score: not handed in (the total counts it as 0).",
-                             "An exercise is passed with all its points, a written answer with at least half of them.",
-                             "Scores are those in the gradebook now, written answers included once graded."), \
-                    f"a sentence the test does not know, so cannot check: {s!r}"
+            known = (check_course_sentence(s, truth, expected_attention, rates, failing)
+                     or check_lesson_sentence(s, truth, lesson, page, section, course))
+            if not known:
+                assert s in FIXED_SENTENCES, f"a sentence the test does not know, so cannot check: {s!r}"
             checked += 1
     assert checked >= 8
 
-    # who needs attention, and why, in the report's words
+
+def check_course_sentence(s, truth, expected_attention, rates, failing) -> bool:
+    """Check a sentence about the whole course; False if it is not one of those."""
+    shown = list(truth["lessons"])
+    if m := re.fullmatch(r"(\d+) students?, (\d+) lessons?\.", s):
+        assert (int(m[1]), int(m[2])) == (len(truth["students"]), len(shown)), s
+    elif m := re.fullmatch(r"Made (\d{4}-\d\d-\d\d \d\d:\d\d) from the gradebook\.", s):
+        assert m[1] == f"{MADE:%Y-%m-%d %H:%M}", s
+    elif m := re.fullmatch(r"(\d+) hand-ins? needs? a look, the most serious first\.", s):
+        assert int(m[1]) == len(expected_attention) > 0, s
+    elif s == "None: every student handed in on time and every notebook ran normally.":
+        assert not expected_attention
+    elif m := re.fullmatch(r"(\d+) exercises? (?:was|were) passed by fewer than half of the students "
+                           r"graded on (?:it|them):", s):
+        assert int(m[1]) == len(failing) > 0, s
+    elif s == "None: every exercise was passed by at least half of the students graded on it.":
+        assert rates and not failing, s
+    elif s == "No exercise has been graded yet.":
+        assert not rates
+    else:
+        return False
+    return True
+
+
+def check_lesson_sentence(s, truth, lesson, page, section, course) -> bool:
+    """Check a sentence about one lesson; False if it is not one of those."""
+    t = truth["lessons"].get(lesson)
+    if m := re.fullmatch(r"(\d+) of (\d+) students? handed in(?:; average ([\d.]+) and median ([\d.]+) "
+                         r"out of ([\d.]+))?\.", s):
+        check_hand_ins_sentence(m, s, t, truth)
+    elif m := re.fullmatch(r"Due (\w+day \d+ \w+ \d{4}, \d\d:\d\d .+)\.", s):
+        assert m[1] == show_time(t["due"], *teacher_zone("")), s  # the test course sets no zone
+    elif m := re.fullmatch(r"(\d+) of the (\d+) who handed in passed every exercise( graded so far)?\.", s):
+        everything = sum(all(_passes(scores[g], p, w) is not False for g, (p, w) in t["cells"].items())
+                         for scores in t["hand_ins"].values())
+        pending = sum(v is None for scores in t["hand_ins"].values() for v in scores.values())
+        assert (int(m[1]), int(m[2]), bool(m[3])) == (everything, len(t["hand_ins"]), pending > 0), s
+    elif m := re.fullmatch(r"(\d+) written answers? (?:is|are) still to grade in the formgrader\.", s):
+        pending = sum(v is None for scores in t["hand_ins"].values() for v in scores.values())
+        assert int(m[1]) == pending > 0, s
+    elif m := re.fullmatch(r"Files in the LMS download that were not collected "
+                           r"\(downloaded/(\S+)/collect-report\.csv\):", s):
+        listed = [text for sec, text in page.items if sec == section]
+        with open(course / "downloaded" / m[1] / "collect-report.csv", encoding="utf-8") as f:
+            rows = [r for r in csv.DictReader(f) if not r["collected_as"]]
+        assert m[1] == lesson and listed == [f"{r['file']}: {r['problem']}" for r in rows], s
+    else:
+        return False
+    return True
+
+
+def check_hand_ins_sentence(m, s, t, truth):
+    """How many handed in, and their average, median and maximum score."""
+    totals = [sum(v or 0 for v in scores.values()) for scores in t["hand_ins"].values()]
+    assert (int(m[1]), int(m[2])) == (len(t["hand_ins"]), len(truth["students"])), s
+    if totals:
+        assert float(m[3]) == pytest.approx(statistics.mean(totals), abs=0.05), s
+        assert float(m[4]) == pytest.approx(statistics.median(totals)), s
+        assert float(m[5]) == t["max"], s
+    else:
+        assert m[3] is None
+
+
+def check_attention_table(page, truth, expected_attention):
+    """Who needs attention, and why, in the report's words."""
     rows = page.tables.get("attention-table", [[]])[1:]
     got = {}
     for who, lesson, reasons in rows:
@@ -440,7 +497,9 @@ def check_every_claim(page_text: str, course: Path, lessons=None) -> Page:
     for key, reasons in expected_attention.items():
         assert got[key] == "\n".join(f"{label}: {detail}" for label, detail in reasons), (key, got[key])
 
-    # each lesson's heading and exercises, by name, with points and how many passed
+
+def check_exercise_tables(page, truth, results, most_failed):
+    """Each lesson's heading and exercises, by name, with points and how many passed."""
     for lesson, t in truth["lessons"].items():
         assert page.headings[f"lesson-{lesson}"] == f"{LESSON_TITLES[lesson]} ({lesson})"
         table = page.tables[f"exercises-{lesson}"]
@@ -450,34 +509,40 @@ def check_every_claim(page_text: str, course: Path, lessons=None) -> Page:
             p, n = results[lesson][name]
             want.append([TITLES[lesson][name], f"{points:g}", f"{p} of {n} ({100 * p / n:.0f}%)"])
         assert sorted(table[1:]) == sorted(want)
-    shown_failed = [(lesson, TITLES[lesson][name]) for lesson, name, _ in (failing or lowest)]
+    shown_failed = [(lesson, TITLES[lesson][name]) for lesson, name, _ in most_failed]
     failed_rows = page.tables["most-failed-table"][1:]
     assert [(r[0], r[1]) for r in failed_rows] == shown_failed
     for lesson, label, points, cell in failed_rows:
         assert [label, points, cell] in page.tables[f"exercises-{lesson}"]
 
-    # every student's score per lesson
+
+def check_scores_table(page, truth):
+    """Every student's score per lesson."""
+    shown = list(truth["lessons"])
     scores = page.tables["scores-table"]
     header = ["student id", "name"] + [f"{lesson} {c}" for lesson in shown for c in ("score", "max")] \
         + ["total", "total max"]
     assert scores[0] == header
     assert [r[0] for r in scores[1:]] == sorted(truth["students"])
+    most = sum(t["max"] for t in truth["lessons"].values())
     for row in scores[1:]:
         sid, name, *cells, total, top = row
         assert name == truth["students"][sid]
         want_total = 0.0
         for k, lesson in enumerate(shown):
-            t = truth["lessons"][lesson]
-            score, most = cells[2 * k], cells[2 * k + 1]
-            assert float(most) == t["max"]
-            if sid in t["hand_ins"]:
-                want = sum(v or 0 for v in t["hand_ins"][sid].values())
-                assert float(score) == pytest.approx(want), (sid, lesson)
-                want_total += want
-            else:
-                assert score == "", (sid, lesson)
-        assert float(total) == pytest.approx(want_total) and float(top) == sum(t["max"] for t in truth["lessons"].values())
-    return page
+            want_total += check_lesson_score(sid, lesson, truth["lessons"][lesson], cells[2 * k], cells[2 * k + 1])
+        assert float(total) == pytest.approx(want_total) and float(top) == most
+
+
+def check_lesson_score(sid, lesson, t, score, most) -> float:
+    """One student's score and maximum for one lesson; gives the score (0 if not handed in)."""
+    assert float(most) == t["max"]
+    if sid not in t["hand_ins"]:
+        assert score == "", (sid, lesson)
+        return 0.0
+    want = sum(v or 0 for v in t["hand_ins"][sid].values())
+    assert float(score) == pytest.approx(want), (sid, lesson)
+    return want
 
 
 # -- the tests ---------------------------------------------------------------------------------------------
