@@ -226,12 +226,7 @@ class CarAgent(Task):
         used = set()  # rows already asked about: every question starts from a row of zeros
 
         def observation():
-            while True:
-                obs = np.float32([rng.uniform(-1.1, 0.5), rng.uniform(-0.06, 0.06)])
-                p, v = boxes_of(obs, boxes)
-                if p != v and not _near_edge(obs, boxes) and {p * boxes + v, v * boxes + p}.isdisjoint(used):
-                    used.update({p * boxes + v, v * boxes + p})
-                    return obs
+            return _unused_observation(rng, boxes, used)
 
         before, after = observation(), observation()
         train((before, 2, after, -1.0, False))
@@ -245,16 +240,7 @@ class CarAgent(Task):
             raise Fail(NOTHING_LEARNED)
         if changed != [right]:
             row, column = changed[0]
-            if row == v * boxes + p:
-                why = ("position and velocity are swapped: the row is position_box * boxes + velocity_box "
-                       "(use your state_of)")
-            elif row == row_of(after, boxes):
-                why = "that is the row of next_state: update the row of the box the car was in, experience.state"
-            elif column != 1:
-                why = (f"the column of action 2 is 1, its place in self.actions (0, 2), not {column}: "
-                       "use self.actions.index(action)")
-            else:
-                why = "use state_of(observation, self.boxes) to find the row"
+            why = _wrong_cell_reason(row, column, (p, v), after, boxes)
             raise Fail(f"With boxes={boxes}, one step from the observation {start} (position box {p}, velocity "
                        f"box {v}) and action 2 should change q[{right[0]}, 1] only, but your agent changed "
                        f"q[{row}, {column}]: {why}.")
@@ -278,6 +264,33 @@ class CarAgent(Task):
         check_seeded(lambda seed: [new(seed).act(obs) for _ in range(40)], 3, 4)
         return ("Your agent keeps one row per box, learns in the row of the box the car was in, follows its "
                 "table, explores with epsilon and repeats itself with the same seed.")
+
+
+def _unused_observation(rng, boxes: int, used: set):
+    """An observation away from the box edges, in a box whose row (and its swapped row) is not in ``used`` yet.
+
+    Both rows join ``used``: every question starts from a row of zeros.
+    """
+    while True:
+        obs = np.float32([rng.uniform(-1.1, 0.5), rng.uniform(-0.06, 0.06)])
+        p, v = boxes_of(obs, boxes)
+        if p != v and not _near_edge(obs, boxes) and {p * boxes + v, v * boxes + p}.isdisjoint(used):
+            used.update({p * boxes + v, v * boxes + p})
+            return obs
+
+
+def _wrong_cell_reason(row: int, column: int, start_boxes, after, boxes: int) -> str:
+    """Why one step changed q[row, column] instead of the cell of action 2 in the start's box ``start_boxes``."""
+    p, v = start_boxes
+    if row == v * boxes + p:
+        return ("position and velocity are swapped: the row is position_box * boxes + velocity_box "
+                "(use your state_of)")
+    if row == row_of(after, boxes):
+        return "that is the row of next_state: update the row of the box the car was in, experience.state"
+    if column != 1:
+        return (f"the column of action 2 is 1, its place in self.actions (0, 2), not {column}: "
+                "use self.actions.index(action)")
+    return "use state_of(observation, self.boxes) to find the row"
 
 
 # --------------------------------------------------------------------------------------------
@@ -340,17 +353,9 @@ class TrainedAgent(Task):
         results = {seed: play(from_table, seed) for seed in seeds}
         # The agent itself must make those moves: one question per game, all its positions at once.
         moves = off = 0
-        for seed, (_, _, seen) in results.items():
-            chosen = student.call("act_many", np.asarray(seen, dtype=np.float32), label="Your agent's get_action")
-            if not isinstance(chosen, list) or len(chosen) != len(seen) or any(a not in actions for a in chosen):
-                bad = next((a for a in chosen if a not in actions), chosen) if isinstance(chosen, list) else chosen
-                raise Fail(f"get_action returned {shown(bad)}, but your agent's actions are {tuple(actions)}."
-                           + (" Did you forget to `return` it?" if bad is None else ""))
-            for observation, action in zip(seen, chosen):
-                if not _near_edge(observation, boxes):
-                    row = q[row_of(observation, boxes)]
-                    moves += 1
-                    off += row[actions.index(action)] != row.max()
+        for _, _, seen in results.values():
+            game_moves, game_off = _moves_off_table(student, seen, q, actions, boxes)
+            moves, off = moves + game_moves, off + game_off
         if off > 0.05 * max(moves, 1):
             raise Fail(f"In {off} of {moves} moves your agent, playing greedily (epsilon 0), did not choose the "
                        "best action of its own q-table row. get_action should choose from "
@@ -365,3 +370,20 @@ class TrainedAgent(Task):
         steps = np.mean([results[s][1] for s in reached])
         return (f"Your trained agent reached the flag in {len(reached)} of {len(seeds)} games, in {steps:.0f} "
                 f"steps on average (a score of {-steps:.0f}).")
+
+
+def _moves_off_table(student, seen, q, actions, boxes: int) -> tuple[int, int]:
+    """The agent's own choices in one game's observations ``seen``, asked at once: (moves away from the box
+    edges, those of them that are not the best action of its table's row)."""
+    chosen = student.call("act_many", np.asarray(seen, dtype=np.float32), label="Your agent's get_action")
+    if not isinstance(chosen, list) or len(chosen) != len(seen) or any(a not in actions for a in chosen):
+        bad = next((a for a in chosen if a not in actions), chosen) if isinstance(chosen, list) else chosen
+        raise Fail(f"get_action returned {shown(bad)}, but your agent's actions are {tuple(actions)}."
+                   + (" Did you forget to `return` it?" if bad is None else ""))
+    moves = off = 0
+    for observation, action in zip(seen, chosen):
+        if not _near_edge(observation, boxes):
+            row = q[row_of(observation, boxes)]
+            moves += 1
+            off += row[actions.index(action)] != row.max()
+    return moves, off
