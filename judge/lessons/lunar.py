@@ -315,20 +315,7 @@ class LanderAgent(Task):
         if chosen is not None and chosen_problem(chosen):
             raise Fail(chosen_problem(chosen))
         agent = new()
-        table = _table_info(agent)
-        rows = table["shape"][0]
-        if table["nonzero"]:
-            raise Fail("A new agent's q-table should be all zeros (it knows nothing yet), but it isn't.")
-        if chosen is not None:
-            sizes = [boxes for _, _, _, boxes in chosen]
-            if rows < int(np.prod(sizes)):
-                raise Fail(f"agent.q has {rows} rows, but your CHOSEN makes {' x '.join(map(str, sizes))} = "
-                           f"{int(np.prod(sizes))} combinations of boxes, one row each: ROWS should be the product "
-                           "of your numbers of boxes.")
-        if not close(agent.epsilon(), PART_SETTINGS["epsilon"]):
-            raise Fail(f"LanderAgent(epsilon={PART_SETTINGS['epsilon']}, ...) should start with agent.epsilon = "
-                       f"{PART_SETTINGS['epsilon']}, but it is {shown(agent.epsilon())}. Store it: "
-                       "self.epsilon = epsilon.")
+        rows = _check_new_lander(agent, chosen)
 
         states = sample_states(seed)
         picked = [states[i] for i in np.random.default_rng(seed).choice(len(states), size=min(60, len(states)),
@@ -389,6 +376,26 @@ class LanderAgent(Task):
         return (f"Your agent keeps one row per box ({rows} rows; {len(used)} of them used by {len(picked)} states "
                 "of real games), learns in the row of the state the lander was in, follows its table, explores "
                 "with epsilon and repeats itself with the same seed.")
+
+
+def _check_new_lander(agent: Agent, chosen) -> int:
+    """A new agent: a table of zeros with a row for each combination of boxes of ``chosen``, and the epsilon it
+    was made with. Returns the table's number of rows."""
+    table = _table_info(agent)
+    rows = table["shape"][0]
+    if table["nonzero"]:
+        raise Fail("A new agent's q-table should be all zeros (it knows nothing yet), but it isn't.")
+    if chosen is not None:
+        sizes = [boxes for _, _, _, boxes in chosen]
+        if rows < int(np.prod(sizes)):
+            raise Fail(f"agent.q has {rows} rows, but your CHOSEN makes {' x '.join(map(str, sizes))} = "
+                       f"{int(np.prod(sizes))} combinations of boxes, one row each: ROWS should be the product "
+                       "of your numbers of boxes.")
+    if not close(agent.epsilon(), PART_SETTINGS["epsilon"]):
+        raise Fail(f"LanderAgent(epsilon={PART_SETTINGS['epsilon']}, ...) should start with agent.epsilon = "
+                   f"{PART_SETTINGS['epsilon']}, but it is {shown(agent.epsilon())}. Store it: "
+                   "self.epsilon = epsilon.")
+    return rows
 
 
 # --------------------------------------------------------------------------------------------
