@@ -91,32 +91,45 @@ def _check_kind(results, seeds, games, words) -> None:
                    "in the order of the seeds (append one inside the loop over the seeds).")
     for number, result in enumerate(results):
         where = f"{words}: the entry for seed {seeds[number]}"
-        if not isinstance(result, dict) or NOT_PLAIN in result:
-            raise Fail(f"{where} is not a dictionary. Each entry should be a dict like "
-                       '{"win": 0.9, "draw": 0.06, "loss": 0.04, "scores": [...]}.')
-        missing = [key for key in (*OUTCOMES, "scores") if key not in result]
-        if missing:
-            raise Fail(f"{where} has no {' and no '.join(repr(key) for key in missing)}. Each entry should be "
-                       "{**outcome_shares(...), \"scores\": scores}: the three shares and the training scores.")
-        shares = [result[key] for key in OUTCOMES]
-        if not all(_is_number(share) for share in shares):
-            raise Fail(f"{where} has win, draw and loss {shares}: each should be a number (a share of the test games).")
-        if any(share < 0 or share > 1 for share in shares):
-            raise Fail(f"{where} has win, draw and loss {shares}: a share is between 0 and 1 (0.9 means 90% of "
-                       "the test games). Did you count games instead? outcome_shares gives the shares.")
-        if not math.isclose(sum(shares), 1.0, abs_tol=1e-6):
-            raise Fail(f"{where} has win, draw and loss {shares}, which add up to {sum(shares):.4g}: every test "
-                       "game is a win, a draw or a loss, so the three shares must add up to 1.")
-        scores = result["scores"]
-        if not isinstance(scores, list):
-            raise Fail(f"{where} has scores that are not a list: give the list helpers.train returns.")
-        if len(scores) != games:
-            raise Fail(f"{where} has {len(scores)} training scores, but games={games}: train for the number of "
-                       "games it is given (helpers.train(..., games=games)) and give the list it returns.")
-        odd = next((s for s in scores if not _is_number(s) or float(s) not in GAME_SCORES), None)
-        if odd is not None:
-            raise Fail(f"{where} has a training score of {odd!r}, but a game scores 20 (a win), 10 (a draw) or "
-                       "-20 (a loss): give the list of scores that helpers.train returns.")
+        _check_entry_keys(result, where)
+        _check_shares([result[key] for key in OUTCOMES], where)
+        _check_scores(result["scores"], games, where)
+
+
+def _check_entry_keys(result, where) -> None:
+    """One seed's entry is a dict with the three shares and the scores."""
+    if not isinstance(result, dict) or NOT_PLAIN in result:
+        raise Fail(f"{where} is not a dictionary. Each entry should be a dict like "
+                   '{"win": 0.9, "draw": 0.06, "loss": 0.04, "scores": [...]}.')
+    missing = [key for key in (*OUTCOMES, "scores") if key not in result]
+    if missing:
+        raise Fail(f"{where} has no {' and no '.join(repr(key) for key in missing)}. Each entry should be "
+                   "{**outcome_shares(...), \"scores\": scores}: the three shares and the training scores.")
+
+
+def _check_shares(shares, where) -> None:
+    """The win, draw and loss shares of one seed's test games: numbers from 0 to 1 that add up to 1."""
+    if not all(_is_number(share) for share in shares):
+        raise Fail(f"{where} has win, draw and loss {shares}: each should be a number (a share of the test games).")
+    if any(share < 0 or share > 1 for share in shares):
+        raise Fail(f"{where} has win, draw and loss {shares}: a share is between 0 and 1 (0.9 means 90% of "
+                   "the test games). Did you count games instead? outcome_shares gives the shares.")
+    if not math.isclose(sum(shares), 1.0, abs_tol=1e-6):
+        raise Fail(f"{where} has win, draw and loss {shares}, which add up to {sum(shares):.4g}: every test "
+                   "game is a win, a draw or a loss, so the three shares must add up to 1.")
+
+
+def _check_scores(scores, games, where) -> None:
+    """One seed's training scores: the list helpers.train returns, one game score for each of ``games``."""
+    if not isinstance(scores, list):
+        raise Fail(f"{where} has scores that are not a list: give the list helpers.train returns.")
+    if len(scores) != games:
+        raise Fail(f"{where} has {len(scores)} training scores, but games={games}: train for the number of "
+                   "games it is given (helpers.train(..., games=games)) and give the list it returns.")
+    odd = next((s for s in scores if not _is_number(s) or float(s) not in GAME_SCORES), None)
+    if odd is not None:
+        raise Fail(f"{where} has a training score of {odd!r}, but a game scores 20 (a win), 10 (a draw) or "
+                   "-20 (a loss): give the list of scores that helpers.train returns.")
 
 
 def _training_wins(results) -> float:
@@ -198,8 +211,8 @@ class RunExperiment(Task):
         if learned_wins < stuck_wins + MARGIN or _test(learns, "loss") >= _test(stuck, "loss"):
             raise Fail(f"A setting that learns should test clearly better than one that cannot learn (learning_rate "
                        f"0), but {words_learns} won {learned_wins:.0%} and lost {_test(learns, 'loss'):.0%} of its "
-                       f"test games, and {words_stuck} won {stuck_wins:.0%} and lost {_test(stuck, 'loss'):.0%}. Test the "
-                       "agent after helpers.train has trained it, against the random player "
+                       f"test games, and {words_stuck} won {stuck_wins:.0%} and lost {_test(stuck, 'loss'):.0%}. "
+                       "Test the agent after helpers.train has trained it, against the random player "
                        "(outcome_shares(agent, seed=seed, first_player=first_player)), and give its shares as they "
                        "are (win, draw, loss).")
 
