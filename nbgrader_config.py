@@ -16,7 +16,7 @@ import os
 
 from grading.logs import quiet_gradebook
 
-c = get_config()  # noqa: F821 (nbgrader provides get_config)
+c = get_config()  # nbgrader provides get_config
 
 quiet_gradebook()  # nbgrader's gradebook warns about every student in words a teacher cannot act on
 

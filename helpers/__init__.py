@@ -14,13 +14,13 @@ from helpers.quiet import silence_pygame
 
 silence_pygame()  # before anything can import pygame
 
-from helpers.demos import needs  # noqa: E402
-from helpers.episodes import EpisodeResult, Experience, evaluate, greedy, run_episode, train  # noqa: E402
-from helpers.render import frames_to_gif, record_episode, show_episode  # noqa: E402
-from helpers.wrappers import InvalidActionError, ValidateAction, make  # noqa: E402
-from helpers.envs import register_envs  # noqa: E402
+from helpers.demos import needs
+from helpers.episodes import EpisodeResult, Experience, evaluate, greedy, run_episode, train
+from helpers.render import frames_to_gif, record_episode, show_episode
+from helpers.wrappers import InvalidActionError, ValidateAction, make
+from helpers.envs import register_envs
 register_envs()  # TicTacToe-v0
-from helpers import spaces  # noqa: E402,F401
+from helpers import spaces  # noqa: F401 (so that `helpers.spaces` works after `import helpers`)
 
 __all__ = [
     "EpisodeResult",

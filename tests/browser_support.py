@@ -56,7 +56,7 @@ def require_browser() -> str:
     """The path of Chromium; skips the test (fails it under CI=true) when it or Playwright is missing."""
     problem = None
     try:
-        import playwright.sync_api  # noqa: F401
+        import playwright.sync_api  # noqa: F401 (only whether it imports)
     except ImportError:
         problem = "Playwright is not installed"
     path = chromium_path()

@@ -27,7 +27,8 @@ def test_actions_say_what_a_game_wants_instead_of_an_object():
     assert Actions(Discrete(2), NAMES).problem(Handle(1, "Agent")) == (
         "your agent returned a Agent object, but this game wants one whole number: 0 (push left) or 1 (push right).")
     box = Actions(Box(-1.0, 1.0, shape=(1,)), wants="a list of 1 decimal number", who="it")
-    assert box.problem(Handle(1, "Agent")) == "it returned a Agent object, but this game wants a list of 1 decimal number."
+    assert box.problem(Handle(1, "Agent")) == (
+        "it returned a Agent object, but this game wants a list of 1 decimal number.")
 
 
 def test_actions_let_a_lesson_name_a_problem_first_and_word_the_rest():

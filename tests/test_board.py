@@ -172,7 +172,9 @@ def test_values_are_the_opponents_on_the_board_where_it_chose():
 
 
 def test_values_of_an_agent_that_moves_first_show_its_choice():
-    centre_then_first_empty = lambda b: 4 if b[4] == 0 else first_empty(b)  # noqa: E731
+    def centre_then_first_empty(b):
+        return 4 if b[4] == 0 else first_empty(b)
+
     board = Board(opponent=centre_then_first_empty, first="opponent",
                   values=lambda b: [float(b.sum())] * 4 + [9.0] + [0.0] * 4)
     assert board.cells[4] == 2 and board.labels[4].value == "<b>9</b>"  # chosen on the empty board

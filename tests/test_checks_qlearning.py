@@ -64,13 +64,16 @@ WRONG_Q_UPDATES = {
         lambda old, r, nxt, done, lr, g, a: old + lr * (_target(r, nxt, done, g, np.min) - old)),
     "average": _wrong_update(
         lambda old, r, nxt, done, lr, g, a: old + lr * (_target(r, nxt, done, g, np.mean) - old)),
-    "forgot the discount": _wrong_update(lambda old, r, nxt, done, lr, g, a: old + lr * (_target(r, nxt, done, 1.0) - old)),
+    "forgot the discount": _wrong_update(
+        lambda old, r, nxt, done, lr, g, a: old + lr * (_target(r, nxt, done, 1.0) - old)),
     r"same action in the next square": _wrong_update(
         lambda old, r, nxt, done, lr, g, a: old + lr * ((r if done else r + g * nxt[a]) - old)),
     "forgot to start from the old value": _wrong_update(
         lambda old, r, nxt, done, lr, g, a: lr * (_target(r, nxt, done, g) - old)),
-    "moved the wrong way": _wrong_update(lambda old, r, nxt, done, lr, g, a: old - lr * (_target(r, nxt, done, g) - old)),
-    "forgot to subtract the old value": _wrong_update(lambda old, r, nxt, done, lr, g, a: old + lr * _target(r, nxt, done, g)),
+    "moved the wrong way": _wrong_update(
+        lambda old, r, nxt, done, lr, g, a: old - lr * (_target(r, nxt, done, g) - old)),
+    "forgot to subtract the old value": _wrong_update(
+        lambda old, r, nxt, done, lr, g, a: old + lr * _target(r, nxt, done, g)),
     "swapped the learning rate and the discount": _wrong_update(
         lambda old, r, nxt, done, lr, g, a: old + g * (_target(r, nxt, done, lr) - old)),
     "never stored it": _returns_value,

@@ -89,7 +89,8 @@ def test_a_str_subclass_cannot_fake_an_answer():
         def lower(self):
             return "supervised"
 
-    assert "'???' is a Sneaky, but the kind should be a word" in failure(normalize_answer, Sneaky("???"), KINDS, "the kind")
+    assert "'???' is a Sneaky, but the kind should be a word" in failure(
+        normalize_answer, Sneaky("???"), KINDS, "the kind")
 
 
 def test_answers_that_judge_themselves_are_rejected():
@@ -148,7 +149,8 @@ def test_kinds_every_wrong_answer_is_explained():
     wrong = {**RIGHT_KINDS, "spam_filter": "unsupervised", "robot_dog": "supervised"}
     message = failure(check_learning_kinds, wrong)
     assert message.startswith("2 of the 6 answers need another look:")
-    assert "'spam_filter': you wrote 'unsupervised', but every email it learns from comes with the right answer" in message
+    assert ("'spam_filter': you wrote 'unsupervised', but every email it learns from comes with the right answer"
+            in message)
     assert "Right answers attached to examples are called labels." in message
     assert "(Unsupervised learning would mean no right answers" in message
     assert "'robot_dog': you wrote 'supervised', but nobody shows the robot the right moves" in message
@@ -191,7 +193,8 @@ def test_workflow_unattempted():
 def test_workflow_each_misplaced_step_is_explained():
     message = failure(check_workflow, ["get data", "train", "clean", "test", "improve"])
     assert message.startswith("2 of the 5 steps need another look:")
-    assert "step 2 is 'train', which is too early: a model can only learn once the data has been collected and cleaned." in message
+    assert ("step 2 is 'train', which is too early: a model can only learn once the data has been collected "
+            "and cleaned." in message)
     assert "step 3 is 'clean', which is too late: the data must be cleaned before a model learns from it" in message
     assert "step 1" not in message
 
@@ -341,7 +344,10 @@ def test_diagnose_abs_is_named():
 
 def test_diagnose_hard_coded_visible_cases_fail_hidden_ones():
     answers = {case: right_diagnose(*case) for case in VISIBLE}
-    cheat = lambda train, test: answers.get((train, test), "good fit")  # noqa: E731
+
+    def cheat(train, test):
+        return answers.get((train, test), "good fit")
+
     check_diagnose_fit(cheat, VISIBLE)
     message = failure(check_diagnose_fit, cheat, with_answers(HIDDEN))
     assert "diagnose_fit(69, 68) returned 'good fit', but the answer is 'underfitting'" in message
@@ -351,7 +357,8 @@ def test_diagnose_bad_return_values():
     assert "gave back None. Did you forget `return`?" in failure(check_diagnose_fit, lambda a, b: None, VISIBLE)
     assert "returned the number 1" in failure(check_diagnose_fit, lambda a, b: 1, VISIBLE)
     message = failure(check_diagnose_fit, lambda a, b: "overfiting", VISIBLE)
-    assert message.startswith("diagnose_fit(95, 60) returned 'overfiting'.") and "Did you mean 'overfitting'?" in message
+    assert message.startswith("diagnose_fit(95, 60) returned 'overfiting'.")
+    assert "Did you mean 'overfitting'?" in message
 
 
 def test_diagnose_accepts_any_capitals():

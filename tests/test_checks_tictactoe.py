@@ -184,7 +184,10 @@ def test_rule_moves_name_the_mistake(mistake):
 def test_rule_moves_stub_and_a_stubbed_exercise_1_are_friendly():
     with pytest.raises(CheckFailed, match="Exercise 2 isn't done yet"):
         check_rule_player_moves(stub)
-    uses_stub = lambda board: stub(board, 1)  # noqa: E731  (three_in_a_row not written yet)
+
+    def uses_stub(board):  # three_in_a_row not written yet
+        return stub(board, 1)
+
     with pytest.raises(CheckFailed, match="Exercise 2 isn't done yet"):
         check_rule_player_games(uses_stub, seeds=range(3))
 

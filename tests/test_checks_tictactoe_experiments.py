@@ -54,7 +54,8 @@ def experiment(settings, seeds, games, opponent="random", first_player="agent", 
     results, agent = [], None
     for seed in seeds:
         if agent is None or not shared_agent:
-            agent = make_agent(seed) if make_agent else TicTacToeAgent(**settings, seed=seed if agent_seed is None else agent_seed)
+            agent = make_agent(seed) if make_agent else TicTacToeAgent(
+                **settings, seed=seed if agent_seed is None else agent_seed)
         against = (agent if opponent == "itself" else opponent) if use_opponent else "random"
         env = helpers.make("TicTacToe-v0", opponent=against, first_player=first_player if use_first else "agent")
         n = fixed_games or games

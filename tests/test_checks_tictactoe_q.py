@@ -18,8 +18,8 @@ import numpy as np
 import pytest
 
 from helpers.checks import CheckFailed
-from helpers.checks.tictactoe_q import (check_agent_class, check_board_key, check_legal_actions, check_lesson_10_answers,
-                                       check_trained_agent)
+from helpers.checks.tictactoe_q import (check_agent_class, check_board_key, check_legal_actions,
+                                       check_lesson_10_answers, check_trained_agent)
 from helpers.envs.tictactoe import perfect_policy
 
 
@@ -183,7 +183,10 @@ class NoLearningRate(TicTacToeAgent):
 class NoDiscount(TicTacToeAgent):
     def train(self, experience):
         state, action, next_state, reward, terminated = experience
-        target = reward if terminated else reward + np.max(self.q[board_key(next_state)][legal_actions(next_state == 0)])
+        if terminated:
+            target = reward
+        else:
+            target = reward + np.max(self.q[board_key(next_state)][legal_actions(next_state == 0)])
         self.q[board_key(state), action] += self.learning_rate * (target - self.q[board_key(state), action])
 
 

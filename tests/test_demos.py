@@ -30,7 +30,8 @@ def shell():
 
 def test_an_answer_that_crashes_a_demo_is_named_in_two_lines(shell, capsys):
     shell("import helpers\nclass Pilot:\n    def get_action(self, state):\n        return stat[1]\n")
-    result = shell("with helpers.needs('Exercise 1'):\n    helpers.evaluate(helpers.make('CartPole-v1'), Pilot(), seeds=[0])")
+    result = shell("with helpers.needs('Exercise 1'):\n"
+                   "    helpers.evaluate(helpers.make('CartPole-v1'), Pilot(), seeds=[0])")
     out = capsys.readouterr().out
     assert result.success, result.error_in_exec
     assert "❌ This cell stopped because of your Exercise 1 answer: NameError: name 'stat' is not defined" in out

@@ -118,7 +118,10 @@ def test_train_explains_an_agent_that_cannot_learn():
 
 def test_evaluate_is_reproducible_for_sampling_agents():
     env = helpers.make("CartPole-v1")
-    sampler = lambda state: env.action_space.sample()  # noqa: E731
+
+    def sampler(state):
+        return env.action_space.sample()
+
     first = evaluate(env, sampler, seeds=range(5))
     assert isinstance(first, np.ndarray) and first.shape == (5,)
     np.testing.assert_array_equal(first, evaluate(env, sampler, seeds=range(5)))

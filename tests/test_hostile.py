@@ -18,6 +18,7 @@ import re
 import textwrap
 import time
 from dataclasses import dataclass, field
+from pathlib import Path
 
 import nbformat
 import pytest
@@ -326,7 +327,8 @@ def test_each_hand_in_gets_its_exact_score(hostile, student):
     assert set(scores) == {"ex1-test", "ex2-test", "ex3-written", "ex4-test"}  # no invented cells count
     if case.graded:
         notes = note_kinds(autograded(hostile["course"], student, LESSON)) - case.may_also
-        assert notes == case.notes, f"{student}: {autograded(hostile['course'], student, LESSON).metadata.get('grading_notes')}"
+        assert notes == case.notes, (
+            f"{student}: {autograded(hostile['course'], student, LESSON).metadata.get('grading_notes')}")
 
 
 @pytest.mark.slow
@@ -466,10 +468,7 @@ def test_the_class_report_lists_each_case(hostile):
     assert "good-1" not in rows and "good-2" not in rows
 
 
-
-
 # ---- What a test cell shows is not its score; feedback; the sandbox ------------------------------
-from pathlib import Path  # noqa: E402
 
 
 def _feedback_page(hostile, student):
@@ -859,7 +858,8 @@ def sim_judged_source_notebook():
         solution("average", SIM_JUDGED_RIGHT["average"]),
         _test("average-test", 1, "from helpers.checks.setup import check_average_score\n"
                                  "check_average_score(average_score, [[10, 20, 30], [7, 8], []])\n"
-                                 "### BEGIN HIDDEN TESTS\ncheck_average_score(average_score, [[9, 10, 12, 15], [2.5]])\n"
+                                 "### BEGIN HIDDEN TESTS\n"
+                                 "check_average_score(average_score, [[9, 10, 12, 15], [2.5]])\n"
                                  "### END HIDDEN TESTS"),
         solution("random", SIM_JUDGED_RIGHT["random"]),
         _test("random-test", 1, "from helpers.checks.cartpole import check_random_agent\n"
@@ -1029,7 +1029,8 @@ def test_sim_judged_hand_ins_get_their_exact_scores(sim_judged_class, student):
     scores = sim_judged_class["course"].scores(SIM_JUDGED_LESSON)[student]
     assert tuple(scores[t] for t in SIM_JUDGED_TESTS) == tuple(float(s) for s in expected), scores
     kinds = note_kinds(autograded(sim_judged_class["course"], student, SIM_JUDGED_LESSON)) - {"suspicious-code"}
-    assert kinds == notes, autograded(sim_judged_class["course"], student, SIM_JUDGED_LESSON).metadata.get("grading_notes")
+    assert kinds == notes, (
+        autograded(sim_judged_class["course"], student, SIM_JUDGED_LESSON).metadata.get("grading_notes"))
 
 
 @pytest.mark.slow

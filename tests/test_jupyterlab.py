@@ -169,7 +169,8 @@ EMPTY_WIDGET_IMAGES_JS = """
 CUT_WIDGET_IMAGES_JS = """
 () => Array.from(document.querySelectorAll('.jp-OutputArea-output .jupyter-widgets img'))
   .filter(img => img.offsetWidth > 0)
-  .filter(img => img.getBoundingClientRect().right > img.closest('.jp-OutputArea-output').getBoundingClientRect().right + 1)
+  .filter(img => img.getBoundingClientRect().right
+                 > img.closest('.jp-OutputArea-output').getBoundingClientRect().right + 1)
   .map(img => Math.round(img.getBoundingClientRect().width) + ' px wide').join(', ')
 """
 # widget boxes that scroll: a box smaller than what it holds shows scrollbars (the Board's squares did)
@@ -179,7 +180,8 @@ SCROLLING_WIDGET_BOXES_JS = """
   .filter(e => e.scrollWidth > e.clientWidth + 1 || e.scrollHeight > e.clientHeight + 1)
   .map(e => e.scrollWidth + 'x' + e.scrollHeight + ' in ' + e.clientWidth + 'x' + e.clientHeight).join(', ')
 """
-PROMPTS_JS = "() => Array.from(document.querySelectorAll('.jp-Notebook .jp-CodeCell .jp-InputPrompt')).map(p => p.textContent.trim())"
+PROMPTS_JS = ("() => Array.from(document.querySelectorAll('.jp-Notebook .jp-CodeCell .jp-InputPrompt'))"
+              ".map(p => p.textContent.trim())")
 OUTPUTS_JS = """
 () => Array.from(document.querySelectorAll('.jp-Notebook .jp-OutputArea-output')).map(o => ({
   mime: o.dataset.mimeType || '', text: o.textContent || ''}))
@@ -231,7 +233,8 @@ def run_all(tab) -> list[str]:
     tab.locator(".lm-MenuBar-itemLabel", has_text=re.compile(r"^Run$")).click()
     tab.locator(".lm-Menu-itemLabel", has_text=re.compile(r"^Run All Cells$")).click()
     # Wait for the run to start (a prompt changes), then to finish and stay finished.
-    tab.wait_for_function(f"() => JSON.stringify(({PROMPTS_JS})()) !== {json.dumps(json.dumps(before))}", timeout=60_000)
+    tab.wait_for_function(f"() => JSON.stringify(({PROMPTS_JS})()) !== {json.dumps(json.dumps(before))}",
+                          timeout=60_000)
     deadline = time.monotonic() + RUN_SECONDS
     while time.monotonic() < deadline:
         tab.wait_for_function(RUN_FINISHED_JS, timeout=RUN_SECONDS * 1000)
@@ -263,7 +266,8 @@ def student_answers(lesson: str) -> dict[int, str]:
         meta = cell.metadata.get("nbgrader", {})
         if cell.cell_type == "code" and meta.get("solution") and meta.get("grade_id") in by_id:
             lines = by_id[meta["grade_id"]].source.splitlines()
-            answers[index] = "\n".join(line for line in lines if "BEGIN SOLUTION" not in line and "END SOLUTION" not in line)
+            answers[index] = "\n".join(line for line in lines
+                                       if "BEGIN SOLUTION" not in line and "END SOLUTION" not in line)
     return answers
 
 
@@ -274,7 +278,8 @@ def run_cell(tab, index: int) -> None:
     cell.locator(".cm-content").click()
     tab.keyboard.press("Shift+Enter")
     tab.wait_for_function(
-        f"() => !document.querySelectorAll('.jp-Notebook .jp-Cell')[{index}].querySelector('.jp-InputPrompt').textContent.includes('*')"
+        f"() => !document.querySelectorAll('.jp-Notebook .jp-Cell')[{index}]"
+        ".querySelector('.jp-InputPrompt').textContent.includes('*')"
         f" && ({RUN_FINISHED_JS})()",
         timeout=RUN_SECONDS * 1000,
     )
@@ -345,7 +350,9 @@ def play_on_the_board(tab, name: str) -> None:
             time.sleep(0.1)
         raise AssertionError(f"{name}: the board did not answer a click:\n{before[-400:]}")
 
-    square = lambda i: area.locator(f"button[title^='square {i}']")  # noqa: E731 ("square 4 (taken)")
+    def square(i):  # a prefix match: a taken square's title goes on ("square 4 (taken)")
+        return area.locator(f"button[title^='square {i}']")
+
     text = said("", 5) if not area.inner_text() else area.inner_text()
     square(4).click()
     text = said(text)
@@ -412,81 +419,11 @@ def test_lesson_in_jupyterlab(name, lab, browser):
     (SHOTS / f"{name}-failed.png").unlink(missing_ok=True)
     try:
         open_notebook(tab, lab, name)
-
-        # Untouched, Run All runs every cell: unfinished exercises and failed checks are reported
-        # in their cells, and the demos, plots and sliders after them still show.
-        run_all(tab)
-        cells = tab.evaluate(CELLS_JS)
-        first_test = first_test_cell(name)
-        if first_test is not None:
-            error = tab.locator(".jp-Notebook .jp-Cell").nth(first_test).locator(
-                f".jp-OutputArea-output[data-mime-type='{ERROR_MIME}']")
-            if error.count():
-                screenshot(tab, error.first, f"{name}-1-untouched-first-test-fails")
-        stub = next((i for i, c in enumerate(nbformat.read(NOTEBOOKS / name / f"{name}.ipynb", as_version=4).cells)
-                     if c.cell_type == "code" and TOP_LEVEL_RAISE.search(c.source)), None)
-        if stub is not None:
-            screenshot(tab, tab.locator(".jp-Notebook .jp-Cell").nth(stub), f"{name}-1-untouched-exercise-reported")
-        if "widget" in features:
-            untouched_sliders = tab.locator(".jp-OutputArea-output .widget-slider")
-            assert untouched_sliders.count() >= 1, f"{name}: untouched, Run All shows no slider"
-            screenshot(tab, untouched_sliders.first, f"{name}-1-untouched-slider")
-        problems = untouched_run_problems(name, cells)
-        assert not problems, f"{name}, untouched, after Run All:\n" + "\n".join(problems)
+        check_untouched_run(tab, name, features)
         if "board" in features:
             play_on_the_board(tab, name)
-        if name not in LESSONS:
-            assert not watch.problems, f"{name}: " + "\n".join(watch.problems)
-            return
-
-        # The student writes the answers; now the whole lesson runs, top to bottom.
-        for index, code in student_answers(name).items():
-            answer(tab, index, code)
-        prompts = run_all(tab)
-        assert all(re.fullmatch(r"\[\d+\]:", p) for p in prompts), f"{name}: not every cell ran: {prompts}"
-        outputs = tab.evaluate(OUTPUTS_JS)
-        problems = [o["text"][:600] for o in outputs if o["mime"] == "application/vnd.jupyter.stderr"]
-        assert not problems, f"{name}: with the answers written, cells still fail or warn:\n" + "\n".join(problems)
-        texts = " ".join(o["text"] for o in outputs)
-        assert "✅" in texts, f"{name}: no test printed a ✅ line"
-        repr_match = WIDGET_REPR.search(texts)
-        assert not repr_match, f"{name}: a widget shows as text ({repr_match.group(0)}...), not as a widget"
-
-        widgets = tab.locator(".jp-OutputArea-output .jupyter-widgets")  # drawn by ipywidgets in the page
-        sliders = tab.locator(".jp-OutputArea-output .widget-slider")
-        if "widget" in features:
-            assert widgets.count() >= 1, f"{name}: no widget showed"
-            assert sliders.count() >= 1, f"{name}: no slider showed among the widgets"
-            screenshot(tab, sliders.last, f"{name}-3-sliders")
-            assert tab.evaluate(EMPTY_WIDGET_IMAGES_JS) == 0, f"{name}: a widget shows an empty (broken) picture"
-            # A widget with a Train button trains when it is pressed, and draws what it trained.
-            train = tab.locator(".jp-OutputArea-output .jupyter-widgets button", has_text="Train")
-            if train.count():
-                pictures = tab.locator(".jp-OutputArea-output .jupyter-widgets img")
-                before = pictures.count() and tab.eval_on_selector_all(
-                    ".jp-OutputArea-output .jupyter-widgets img", "els => els.map(e => e.src).join()")
-                train.last.scroll_into_view_if_needed()
-                train.last.click()
-                status = tab.locator(".jp-OutputArea-output .jupyter-widgets .widget-html", has_text="Trained")
-                status.first.wait_for(timeout=RUN_SECONDS * 1000)
-                tab.wait_for_function(RUN_FINISHED_JS, timeout=RUN_SECONDS * 1000)
-                after = tab.eval_on_selector_all(".jp-OutputArea-output .jupyter-widgets img",
-                                                 "els => els.filter(e => e.offsetWidth > 0).map(e => e.src).join()")
-                assert after != before, f"{name}: pressing Train changed no picture"
-                assert tab.evaluate(EMPTY_WIDGET_IMAGES_JS) == 0, f"{name}: a picture did not load after training"
-                cut = tab.evaluate(CUT_WIDGET_IMAGES_JS)
-                assert not cut, f"{name}: a widget picture is cut off at the right edge ({cut})"
-                screenshot(tab, status.first, f"{name}-4-widget-after-pressing-train")
-
-        undecoded = tab.evaluate(UNDECODED_IMAGES_JS)
-        assert not undecoded, f"{name}: pictures that did not load: {undecoded}"
-        gifs = tab.locator(".jp-OutputArea-output img[src^='data:image/gif']")
-        if "gif" in features:
-            assert gifs.count() >= 1, f"{name}: no episode GIF showed"
-            for src in tab.eval_on_selector_all(".jp-OutputArea-output img[src^='data:image/gif']", "els => els.map(e => e.src)"):
-                assert _gif_frames(src) > 1, f"{name}: an episode GIF is not animated"
-            screenshot(tab, gifs.first, f"{name}-2-episode-gif")
-
+        if name in LESSONS:
+            check_answered_run(tab, name, features)
         assert not watch.problems, f"{name}: " + "\n".join(watch.problems)
     except BaseException:
         SHOTS.mkdir(parents=True, exist_ok=True)
@@ -494,3 +431,88 @@ def test_lesson_in_jupyterlab(name, lab, browser):
         raise
     finally:
         tab.close()
+
+
+def check_untouched_run(tab, name, features):
+    """Untouched, Run All runs every cell: unfinished exercises and failed checks are reported
+    in their cells, and the demos, plots and sliders after them still show."""
+    run_all(tab)
+    cells = tab.evaluate(CELLS_JS)
+    first_test = first_test_cell(name)
+    if first_test is not None:
+        error = tab.locator(".jp-Notebook .jp-Cell").nth(first_test).locator(
+            f".jp-OutputArea-output[data-mime-type='{ERROR_MIME}']")
+        if error.count():
+            screenshot(tab, error.first, f"{name}-1-untouched-first-test-fails")
+    stub = next((i for i, c in enumerate(nbformat.read(NOTEBOOKS / name / f"{name}.ipynb", as_version=4).cells)
+                 if c.cell_type == "code" and TOP_LEVEL_RAISE.search(c.source)), None)
+    if stub is not None:
+        screenshot(tab, tab.locator(".jp-Notebook .jp-Cell").nth(stub), f"{name}-1-untouched-exercise-reported")
+    if "widget" in features:
+        untouched_sliders = tab.locator(".jp-OutputArea-output .widget-slider")
+        assert untouched_sliders.count() >= 1, f"{name}: untouched, Run All shows no slider"
+        screenshot(tab, untouched_sliders.first, f"{name}-1-untouched-slider")
+    problems = untouched_run_problems(name, cells)
+    assert not problems, f"{name}, untouched, after Run All:\n" + "\n".join(problems)
+
+
+def check_answered_run(tab, name, features):
+    """The student writes the answers; now the whole lesson runs, top to bottom."""
+    for index, code in student_answers(name).items():
+        answer(tab, index, code)
+    prompts = run_all(tab)
+    assert all(re.fullmatch(r"\[\d+\]:", p) for p in prompts), f"{name}: not every cell ran: {prompts}"
+    outputs = tab.evaluate(OUTPUTS_JS)
+    problems = [o["text"][:600] for o in outputs if o["mime"] == "application/vnd.jupyter.stderr"]
+    assert not problems, f"{name}: with the answers written, cells still fail or warn:\n" + "\n".join(problems)
+    texts = " ".join(o["text"] for o in outputs)
+    assert "✅" in texts, f"{name}: no test printed a ✅ line"
+    repr_match = WIDGET_REPR.search(texts)
+    assert not repr_match, f"{name}: a widget shows as text ({repr_match.group(0)}...), not as a widget"
+    if "widget" in features:
+        check_answered_widgets(tab, name)
+    check_answered_pictures(tab, name, features)
+
+
+def check_answered_widgets(tab, name):
+    widgets = tab.locator(".jp-OutputArea-output .jupyter-widgets")  # drawn by ipywidgets in the page
+    sliders = tab.locator(".jp-OutputArea-output .widget-slider")
+    assert widgets.count() >= 1, f"{name}: no widget showed"
+    assert sliders.count() >= 1, f"{name}: no slider showed among the widgets"
+    screenshot(tab, sliders.last, f"{name}-3-sliders")
+    assert tab.evaluate(EMPTY_WIDGET_IMAGES_JS) == 0, f"{name}: a widget shows an empty (broken) picture"
+    train = tab.locator(".jp-OutputArea-output .jupyter-widgets button", has_text="Train")
+    if train.count():
+        press_train(tab, name, train)
+
+
+def press_train(tab, name, train):
+    """A widget with a Train button trains when it is pressed, and draws what it trained."""
+    pictures = tab.locator(".jp-OutputArea-output .jupyter-widgets img")
+    before = pictures.count() and tab.eval_on_selector_all(
+        ".jp-OutputArea-output .jupyter-widgets img", "els => els.map(e => e.src).join()")
+    train.last.scroll_into_view_if_needed()
+    train.last.click()
+    status = tab.locator(".jp-OutputArea-output .jupyter-widgets .widget-html", has_text="Trained")
+    status.first.wait_for(timeout=RUN_SECONDS * 1000)
+    tab.wait_for_function(RUN_FINISHED_JS, timeout=RUN_SECONDS * 1000)
+    after = tab.eval_on_selector_all(".jp-OutputArea-output .jupyter-widgets img",
+                                     "els => els.filter(e => e.offsetWidth > 0).map(e => e.src).join()")
+    assert after != before, f"{name}: pressing Train changed no picture"
+    assert tab.evaluate(EMPTY_WIDGET_IMAGES_JS) == 0, f"{name}: a picture did not load after training"
+    cut = tab.evaluate(CUT_WIDGET_IMAGES_JS)
+    assert not cut, f"{name}: a widget picture is cut off at the right edge ({cut})"
+    screenshot(tab, status.first, f"{name}-4-widget-after-pressing-train")
+
+
+def check_answered_pictures(tab, name, features):
+    undecoded = tab.evaluate(UNDECODED_IMAGES_JS)
+    assert not undecoded, f"{name}: pictures that did not load: {undecoded}"
+    gifs = tab.locator(".jp-OutputArea-output img[src^='data:image/gif']")
+    if "gif" in features:
+        assert gifs.count() >= 1, f"{name}: no episode GIF showed"
+        sources = tab.eval_on_selector_all(".jp-OutputArea-output img[src^='data:image/gif']",
+                                           "els => els.map(e => e.src)")
+        for src in sources:
+            assert _gif_frames(src) > 1, f"{name}: an episode GIF is not animated"
+        screenshot(tab, gifs.first, f"{name}-2-episode-gif")

@@ -17,7 +17,7 @@ from sphinx.errors import ExtensionError
 
 REPO = Path(__file__).resolve().parent.parent
 sys.path.insert(0, str(REPO / "jupyter_book" / "_ext"))
-import lesson_pages  # noqa: E402
+import lesson_pages  # noqa: E402 (the book's own Sphinx extension, found on the path above)
 
 LINK = "../../student-guide.html#open-a-lesson-in-jupyterlab"
 
@@ -93,17 +93,22 @@ def _widget_notebook():
     view = {"model_id": "box", "version_major": 2, "version_minor": 0}
     plot = new_output("display_data", data={"image/png": "iVBORw0KGgo=", "text/plain": "<Figure>"})
     state = {
-        "box": {"model_name": "VBoxModel", "state": {"_model_name": "VBoxModel", "children": ["IPY_MODEL_slider", "IPY_MODEL_out", "IPY_MODEL_curve", "IPY_MODEL_empty"]}},
-        "slider": {"model_name": "FloatSliderModel", "state": {"_model_name": "FloatSliderModel", "description": "alpha:", "value": 0.5}},
+        "box": {"model_name": "VBoxModel", "state": {
+            "_model_name": "VBoxModel",
+            "children": ["IPY_MODEL_slider", "IPY_MODEL_out", "IPY_MODEL_curve", "IPY_MODEL_empty"]}},
+        "slider": {"model_name": "FloatSliderModel", "state": {
+            "_model_name": "FloatSliderModel", "description": "alpha:", "value": 0.5}},
         "out": {"model_name": "OutputModel", "state": {"_model_name": "OutputModel", "outputs": [plot],
                                                        "_view_name": "OutputView"}},
         "curve": {"model_name": "ImageModel", "state": {"_model_name": "ImageModel", "format": "png", "value": {}},
                   "buffers": [{"data": "iVBORw0KGgoAAAA=", "encoding": "base64", "path": ["value"]}]},
         "empty": {"model_name": "ImageModel", "state": {"_model_name": "ImageModel", "format": "png"},
                   "buffers": [{"data": "", "encoding": "base64", "path": ["value"]}]},
-        "unused": {"model_name": "IntSliderModel", "state": {"_model_name": "IntSliderModel", "description": "other", "value": 1}},
+        "unused": {"model_name": "IntSliderModel", "state": {
+            "_model_name": "IntSliderModel", "description": "other", "value": 1}},
     }
-    output = new_output("display_data", data={lesson_pages.WIDGET_VIEW: view, "text/plain": "VBox(children=(FloatSlider(...)))"})
+    output = new_output("display_data", data={lesson_pages.WIDGET_VIEW: view,
+                                              "text/plain": "VBox(children=(FloatSlider(...)))"})
     nb = new_notebook(cells=[_cell("explorer()", [output])])
     nb.metadata["widgets"] = {lesson_pages.WIDGET_STATE: {"state": state, "version_major": 2, "version_minor": 0}}
     return nb, plot
@@ -124,7 +129,8 @@ def test_a_widget_becomes_a_note_and_what_it_showed():
 
 
 def test_a_widget_without_saved_state_still_becomes_a_note():
-    output = new_output("display_data", data={lesson_pages.WIDGET_VIEW: {"model_id": "gone"}, "text/plain": "IntSlider(value=3)"})
+    output = new_output("display_data", data={lesson_pages.WIDGET_VIEW: {"model_id": "gone"},
+                                              "text/plain": "IntSlider(value=3)"})
     nb = new_notebook(cells=[_cell("slider", [output])])
     lesson_pages.clean_for_page(nb, LINK, "Open")
     assert len(nb.cells[0].outputs) == 1 and "controls" in nb.cells[0].outputs[0].data["text/html"]

@@ -129,7 +129,8 @@ def test_every_file_gets_a_decision():
     assert rows["Ada Lovelace_1_assignsubmission_file/l.ipynb"] == ("s01", "l.ipynb", "")
     assert rows["Ada Lovelace_1_assignsubmission_file/l (1).ipynb"][1] == ""
     assert "extra notebook" in rows["Ada Lovelace_1_assignsubmission_file/l (1).ipynb"][2]
-    assert rows["Zoë Ölund_2_assignsubmission_file/Copy of l.ipynb"] == ("s02", "l.ipynb", "renamed: collected as l.ipynb")
+    assert rows["Zoë Ölund_2_assignsubmission_file/Copy of l.ipynb"] == (
+        "s02", "l.ipynb", "renamed: collected as l.ipynb")
     for f in ("a.ipynb", "b.ipynb"):
         sid, name, problem = rows[f"Li Wei_4_assignsubmission_file/{f}"]
         assert (sid, name) == ("s04", "") and "2 notebooks, none named l.ipynb" in problem
@@ -143,11 +144,14 @@ def test_every_file_gets_a_decision():
 
 def test_moodle_times_are_read_in_the_teachers_time_zone():
     # userdate() with strftimedaydatetime: "%A, %d %B %Y, %I:%M %p", day and hour without leading zeros
-    assert parse_moodle_time("Friday, 7 March 2025, 4:00 PM", BERLIN) == datetime(2025, 3, 7, 15, 0, tzinfo=timezone.utc)
-    assert parse_moodle_time("Sunday, 9 March 2025, 12:05 AM", BERLIN) == datetime(2025, 3, 8, 23, 5, tzinfo=timezone.utc)
+    assert parse_moodle_time("Friday, 7 March 2025, 4:00 PM", BERLIN) == datetime(
+        2025, 3, 7, 15, 0, tzinfo=timezone.utc)
+    assert parse_moodle_time("Sunday, 9 March 2025, 12:05 AM", BERLIN) == datetime(
+        2025, 3, 8, 23, 5, tzinfo=timezone.utc)
     assert parse_moodle_time("Monday, 10 March 2025, 12:30 PM", timezone.utc).hour == 12
     assert parse_moodle_time("Freitag, 7. März 2025, 16:00", BERLIN) == datetime(2025, 3, 7, 15, 0, tzinfo=timezone.utc)
-    assert parse_moodle_time("2025-07-01 16:00", BERLIN) == datetime(2025, 7, 1, 14, 0, tzinfo=timezone.utc)  # summer time
+    summer = datetime(2025, 7, 1, 14, 0, tzinfo=timezone.utc)
+    assert parse_moodle_time("2025-07-01 16:00", BERLIN) == summer
     assert parse_moodle_time("-", BERLIN) is None and parse_moodle_time("", BERLIN) is None
     with pytest.raises(ValueError, match="not a date this tool can read"):
         parse_moodle_time("vendredi 7 mars 2025, 16:00", BERLIN)
@@ -184,7 +188,8 @@ def test_lateness_and_times_in_plain_words():
     assert late_by(20) == "0 minutes"
     due = datetime(2025, 3, 7, 15, 0)  # nbgrader stores due dates in UTC, without a zone
     assert show_time(due, BERLIN, "Europe/Berlin") == "Friday 7 March 2025, 16:00 Europe/Berlin"
-    assert show_time(due, tz.gettz("America/New_York"), "America/New_York") == "Friday 7 March 2025, 10:00 America/New_York"
+    assert show_time(due, tz.gettz("America/New_York"), "America/New_York") == (
+        "Friday 7 March 2025, 10:00 America/New_York")
     with pytest.raises(ValueError, match='"Europe/Berln" is not a time zone this computer knows'):
         teacher_zone("Europe/Berln")
 

@@ -10,7 +10,8 @@ import pytest
 from PIL import Image
 
 import helpers
-from helpers.render import HOLD_SECONDS, MAX_FRAMES, MIN_SECONDS, GifDisplay, _record, frames_to_gif, record_episode, show_episode
+from helpers.render import (HOLD_SECONDS, MAX_FRAMES, MIN_SECONDS, GifDisplay, _record, frames_to_gif, record_episode,
+                            show_episode)
 
 
 def balance(state):

@@ -89,7 +89,8 @@ def test_dev_set_adds_tests_site_and_browser_to_the_student_set():
     student = {normalize(r.name) for r in requirements(STUDENT)}
     dev = {normalize(r.name) for r in requirements(DEV)}
     assert student < dev
-    assert {"pytest", "pytest-xdist", "pytest-timeout", "nbmake", "jupyter-book", "sphinx", "playwright"} <= dev - student
+    tools = {"pytest", "pytest-xdist", "pytest-timeout", "nbmake", "jupyter-book", "sphinx", "playwright"}
+    assert tools <= dev - student
 
 
 @pytest.mark.parametrize("path", [STUDENT, DEV], ids=lambda p: p.name)

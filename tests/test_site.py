@@ -125,7 +125,8 @@ def test_book_builds_without_warnings(site):
     print(f"site build: {site.seconds:.1f} s")
     warnings = [line for line in site.log.splitlines() if "WARNING" in line or "ERROR" in line]
     assert site.returncode == 0 and not warnings, (
-        f"`jupyter-book build -W jupyter_book/` failed (exit {site.returncode}):\n" + "\n".join(warnings or [site.log[-3000:]])
+        f"`jupyter-book build -W jupyter_book/` failed (exit {site.returncode}):\n"
+        + "\n".join(warnings or [site.log[-3000:]])
     )
     assert (site.html / "index.html").is_file()
 
@@ -134,7 +135,8 @@ def test_every_lesson_has_a_page_in_course_order(site):
     lessons = lesson_pages.find_lessons(NOTEBOOKS)
     assert lessons, "notebooks/ has no lessons (notebooks/NN-slug/NN-slug.ipynb)"
     for notebook in lessons:
-        assert (site.html / "lessons" / notebook.stem / f"{notebook.stem}.html").is_file(), f"no page for {notebook.stem}"
+        lesson_page = site.html / "lessons" / notebook.stem / f"{notebook.stem}.html"
+        assert lesson_page.is_file(), f"no page for {notebook.stem}"
     numbers = [int(p.stem.split("-")[0]) for p in lessons]
     assert numbers == sorted(numbers)
     intro = (site.html / "intro.html").read_text()
@@ -207,16 +209,19 @@ def test_page_in_browser(page, site, server, browser):
             code_cells = sum(c.cell_type == "code" for c in nb.cells)
             assert tab.locator("article div.cell").count() == code_cells, f"{page}: not every code cell is on the page"
             gifs_in_lesson = sum(
-                "data:image/gif" in o.get("data", {}).get("text/html", "") for c in nb.cells for o in c.get("outputs", [])
+                "data:image/gif" in o.get("data", {}).get("text/html", "")
+                for c in nb.cells for o in c.get("outputs", [])
             )
             gif_sources = tab.eval_on_selector_all('article img[src^="data:image/gif"]', "els => els.map(e => e.src)")
-            assert len(gif_sources) == gifs_in_lesson, f"{page}: {gifs_in_lesson} episode GIFs in the lesson, {len(gif_sources)} on the page"
+            assert len(gif_sources) == gifs_in_lesson, (
+                f"{page}: {gifs_in_lesson} episode GIFs in the lesson, {len(gif_sources)} on the page")
             for src in gif_sources:
                 assert _gif_frames(src) > 1, f"{page}: an episode GIF is not animated"
             outputs = " ".join(tab.locator("article .cell_output").all_inner_texts())
             for bad in ("Traceback", "NotImplementedError", "CheckFailed"):
                 assert bad not in outputs, f"{page}: an output shows {bad!r} (an error from a stub cell)"
-            repr_match = re.search(r"\b(\w*Box|interactive|Tab|Accordion)\(children=|\b\w+Slider\(|\bOutput\(\)", outputs)
+            repr_match = re.search(r"\b(\w*Box|interactive|Tab|Accordion)\(children=|\b\w+Slider\(|\bOutput\(\)",
+                                   outputs)
             assert not repr_match, f"{page}: a widget shows as text ({repr_match.group(0)}...) instead of a note"
             has_widget = any(lesson_pages.WIDGET_VIEW in str(o) for c in nb.cells for o in c.get("outputs", []))
             assert not has_widget, f"{page}: a widget output reached the page"
@@ -234,7 +239,8 @@ def test_page_in_browser(page, site, server, browser):
             tab.locator(".prev-next-area a.right-next").click()
             tab.wait_for_url(re.compile(re.escape(PAGES[following]) + r"\.html$"))
             tab.wait_for_load_state("load")
-            assert _clean_text(tab.locator("article h1").first.inner_text()) == _clean_text(_expected_title(PAGES[following]))
+            next_heading = tab.locator("article h1").first.inner_text()
+            assert _clean_text(next_heading) == _clean_text(_expected_title(PAGES[following]))
         else:
             assert tab.locator(".prev-next-area a.right-next").count() == 0
 
@@ -250,18 +256,21 @@ def test_download_button_gives_the_student_notebook(site):
         link = f"../../_sources/lessons/{notebook.stem}/{notebook.name}"
         assert f'href="{link}"' in page, f"{notebook.stem}: the page has no download link to its notebook"
         offered = site.html / "_sources" / "lessons" / notebook.stem / notebook.name
-        assert offered.read_bytes() == notebook.read_bytes(), f"{notebook.stem}: the download is not the student notebook"
+        assert offered.read_bytes() == notebook.read_bytes(), (
+            f"{notebook.stem}: the download is not the student notebook")
 
 
 def test_lesson_pages_show_episode_gifs(site):
     """At least one lesson page shows a game, so the GIF checks above check something."""
-    with_gifs = [p for p in PAGES if p.startswith("lessons/") and "data:image/gif;base64," in (site.html / f"{p}.html").read_text()]
+    with_gifs = [p for p in PAGES
+                 if p.startswith("lessons/") and "data:image/gif;base64," in (site.html / f"{p}.html").read_text()]
     assert with_gifs, "no lesson page shows an episode GIF"
 
 
 def test_widget_note_says_to_run_the_lesson_in_jupyterlab(site):
     """Where a lesson shows a widget, its page says why it is missing and links to the student guide."""
-    notes = [p for p in PAGES if p.startswith("lessons/") and "lesson-widget-note" in (site.html / f"{p}.html").read_text()]
+    notes = [p for p in PAGES
+             if p.startswith("lessons/") and "lesson-widget-note" in (site.html / f"{p}.html").read_text()]
     if not notes:
         pytest.skip("no lesson shows an interactive widget when run untouched")
     for page in notes:
@@ -358,7 +367,8 @@ def test_leak_search_finds_a_planted_solution_line(tmp_path):
     nb.cells.append(nbformat.v4.new_code_cell(
         "def act(state):\n    ### BEGIN SOLUTION\n    return 1 if state[2] > 0 else 0\n    ### END SOLUTION"
     ))
-    nb.cells.append(nbformat.v4.new_code_cell("check(act)\n### BEGIN HIDDEN TESTS\ncheck(act, seeds=range(900, 920))\n### END HIDDEN TESTS"))
+    nb.cells.append(nbformat.v4.new_code_cell(
+        "check(act)\n### BEGIN HIDDEN TESTS\ncheck(act, seeds=range(900, 920))\n### END HIDDEN TESTS"))
     written = nbformat.v4.new_markdown_cell("The pole falls **sooner** when pushed the wrong way.")
     written.metadata["nbgrader"] = {"solution": True, "grade": True}
     nb.cells.append(written)
@@ -371,7 +381,8 @@ def test_leak_search_finds_a_planted_solution_line(tmp_path):
     page = tmp_path / "page.html"
     page.write_text(
         '<pre><span class="k">return</span> <span class="mi">1</span> <span class="k">if</span> '
-        "state[2] &gt; 0 <span>else</span> 0</pre><p>The pole falls <strong>sooner</strong> when pushed the wrong way.</p>"
+        "state[2] &gt; 0 <span>else</span> 0</pre>"
+        "<p>The pole falls <strong>sooner</strong> when pushed the wrong way.</p>"
     )
     leaks = find_leaks(_site_texts(tmp_path), secrets)
     assert any("return 1 if state[2] > 0 else 0" in leak for leak in leaks)

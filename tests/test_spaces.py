@@ -78,8 +78,8 @@ BOX_CASES = [
     np.array([1.00000001, 0.0]), np.array([0.5, 0.25], dtype=np.float16),
 ]
 BIG_BOX = spaces.Box(-1.0, 1.0, shape=(10,), dtype=np.float32)  # more numbers than a game's push: numpy checks it
-BIG_BOX_CASES = [np.zeros(10, dtype=np.float32), np.full(10, 2.0, dtype=np.float32), np.full(10, np.nan, dtype=np.float32),
-                 np.zeros(10), np.zeros(9, dtype=np.float32)]
+BIG_BOX_CASES = [np.zeros(10, dtype=np.float32), np.full(10, 2.0, dtype=np.float32),
+                 np.full(10, np.nan, dtype=np.float32), np.zeros(10), np.zeros(9, dtype=np.float32)]
 UNBOUNDED = spaces.Box(-np.inf, np.inf, shape=(1,), dtype=np.float32)
 UNBOUNDED_CASES = [np.array([3.0], dtype=np.float32), np.array([np.inf], dtype=np.float32),
                    np.array([-np.inf], dtype=np.float32), np.array([np.nan], dtype=np.float32),

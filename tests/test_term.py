@@ -1,6 +1,6 @@
 """A term without JupyterHub, end to end: 13 students, two lessons, the LMSs in between.
 
-The steps are the README's ("A term without JupyterHub"), run with the real commands in a
+The steps are the teacher guide's (the book's pages on a term), run with the real commands in a
 throw-away course that uses this repo's nbgrader_config.py:
 
 1. import the class from ``students.csv`` (``nbgrader db student import``);
@@ -145,7 +145,8 @@ def real_answers(source, plan: str) -> dict[str, str]:
 
 def real_expected(source, plan: str) -> dict[str, float]:
     """Exact points of each test cell: a test fails when it reads a name the left-out exercise makes."""
-    tests = [c for c in source.cells if c.cell_type == "code" and _meta(c).get("grade") and not _meta(c).get("solution")]
+    tests = [c for c in source.cells
+             if c.cell_type == "code" and _meta(c).get("grade") and not _meta(c).get("solution")]
     if plan in ("empty", "broken"):
         return {_meta(c)["grade_id"]: 0.0 for c in tests}
     exercises = _code_exercises(source)
@@ -368,8 +369,8 @@ def test_3_zip_collect_puts_each_hand_in_in_place_and_names_what_it_left(term):
             assert ("Late: s05 handed in Saturday 8 March 2025, 10:00 Europe/Berlin, 18 hours after the due date"
                     in log)
             assert [r["student"] for r in rows if r["late"]] == ["s05"]
-            stamps = {sid: datetime.fromisoformat((course.root / "submitted" / sid / lesson / "timestamp.txt").read_text())
-                      for sid in handed}
+            stamps = {sid: datetime.fromisoformat(
+                (course.root / "submitted" / sid / lesson / "timestamp.txt").read_text()) for sid in handed}
             assert stamps["s05"] == datetime(2025, 3, 8, 9, 0, tzinfo=timezone.utc)
             assert {stamps[sid] for sid in handed - {"s05"}} == {datetime(2025, 3, 7, 14, 12, tzinfo=timezone.utc)}
         else:  # Canvas: one flat folder, lower-case squashed names, "late" from Canvas

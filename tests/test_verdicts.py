@@ -146,7 +146,8 @@ def test_a_hint_is_a_string_a_dict_by_kind_or_a_function():
 
 def test_the_hint_of_the_ask_comes_before_the_tasks():
     error = StudentError("IndexError", "out of range", label="train(experience)", hint="The ask's.")
-    assert "The ask's." in crash_message(error, hint="The task's.") and "task's" not in crash_message(error, "The task's.")
+    assert "The ask's." in crash_message(error, hint="The task's.")
+    assert "task's" not in crash_message(error, "The task's.")
 
 
 def test_not_done_words_come_from_the_error_then_the_task_then_the_usual_sentence():

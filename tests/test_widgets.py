@@ -183,7 +183,8 @@ def test_after_training_it_shows_the_q_table_and_counts_the_squares_learned():
     empty = bytes(explorer.table_image.value)
     explorer.train()
     assert bytes(explorer.table_image.value).startswith(PNG) and bytes(explorer.table_image.value) != empty
-    learned = int(np.sum([not np.all(row == row[0]) for i, row in enumerate(explorer.agent.q) if i not in (5, 7, 11, 12, 15)]))
+    learned = int(np.sum([not np.all(row == row[0]) for i, row in enumerate(explorer.agent.q)
+                          if i not in (5, 7, 11, 12, 15)]))
     assert learned == 1  # with discount 0 only square 14, next to the goal, learns (square 11 is a hole)
     assert f"on <b>{learned}</b> of the 11 squares" in explorer.status.value
 
@@ -228,7 +229,9 @@ def test_games_slider_can_go_further_and_the_status_speaks_of_the_game():
         def get_action(self, state):  # the first empty square: beats nobody, but follows the rules
             return int(np.flatnonzero(state == 0)[0])
 
-    tic_tac_toe = lambda: helpers.make("TicTacToe-v0")  # noqa: E731
+    def tic_tac_toe():
+        return helpers.make("TicTacToe-v0")
+
     explorer = Explorer(tic_tac_toe, Winner, games=8000, max_games=10000, goal=20, goal_words="were won",
                         report=lambda agent: f"tested <{type(agent).__name__}>")
     assert explorer.sliders["games"].max == 10000 and explorer.sliders["games"].value == 8000
