@@ -49,7 +49,7 @@ import helpers
 from helpers.envs.tictactoe import perfect_policy
 
 sys.path.insert(0, str(Path(__file__).resolve().parent))
-from solutions import REPO, reference_answers  # noqa: E402
+from solutions import REPO, reference_answers
 
 GAMES = ["CartPole-v1", "MountainCar-v0", "MountainCarContinuous-v0", "FrozenLake-v1", "TicTacToe-v0", "LunarLander-v3"]
 # Steps per timed repeat: about a tenth of a second of play each (LunarLander is 15x slower).
@@ -307,7 +307,8 @@ def overhead(repeats: int, scale: float, agents: list[dict]) -> dict:
         variants = {"gymnasium loop": lambda: bare_loop(plain, replaying(chosen), steps),
                     "reference agent": lambda e=entry: agent_loop(e, steps)}
         result = interleaved(variants, repeats)
-        result["ratio"] = median(a / b for a, b in zip(result["runs"]["reference agent"], result["runs"]["gymnasium loop"]))
+        runs = result["runs"]
+        result["ratio"] = median(a / b for a, b in zip(runs["reference agent"], runs["gymnasium loop"]))
         agent_rows.append({"lesson": entry["lesson"], "agent": entry["agent"], "game": game_label(entry["env"]),
                            "steps": steps, **result})
     return {"repeats": repeats, "games": rows, "reference_agents": agent_rows}
@@ -377,7 +378,8 @@ def learning(agents: list[dict], seeds, games_override: int | None, agent_seeds:
                 played.append(games_played)
                 with helpers.greedy(agent) if hasattr(agent, "epsilon") else contextlib.nullcontext():
                     scores += [helpers.run_episode(env, agent, seed=int(seed)).total_reward for seed in share]
-            row |= {"training_games": round(median(played)), "train_seconds_median": median(seconds), "agent_seeds": trained}
+            row |= {"training_games": round(median(played)), "train_seconds_median": median(seconds),
+                    "agent_seeds": trained}
         else:
             scores = helpers.evaluate(env, build_agent(entry["cls"], env, 0), seeds)
         row |= spread(scores)
@@ -396,7 +398,10 @@ def learning(agents: list[dict], seeds, games_override: int | None, agent_seeds:
                       "reward_threshold": gym.spec("LunarLander-v3").reward_threshold})
     many = range(EVAL_SEEDS.start, EVAL_SEEDS.start + 10 * len(seeds))  # tic-tac-toe games are short
     rng = np.random.default_rng(0)
-    random_legal = lambda state: int(rng.choice(np.flatnonzero(np.asarray(state) == 0)))  # noqa: E731
+
+    def random_legal(state):
+        return int(rng.choice(np.flatnonzero(np.asarray(state) == 0)))
+
     ttt = {"perfect vs random": tictactoe_rates(perfect_policy, many),
            "random (legal moves) vs random": tictactoe_rates(random_legal, many)}
     return {"seeds": f"{seeds.start}-{seeds.stop - 1}", "agents": rows, "baselines": baselines, "tictactoe": ttt}
@@ -410,7 +415,8 @@ def run_notebook(lesson: str, workdir: Path) -> tuple[float, nbformat.NotebookNo
     from nbclient import NotebookClient
 
     folder = workdir / lesson
-    shutil.copytree(REPO / "solutions" / lesson, folder, ignore=shutil.ignore_patterns(".ipynb_checkpoints", "__pycache__"))
+    shutil.copytree(REPO / "solutions" / lesson, folder,
+                    ignore=shutil.ignore_patterns(".ipynb_checkpoints", "__pycache__"))
     nb = nbformat.read(folder / f"{lesson}.ipynb", as_version=4)
     client = NotebookClient(nb, timeout=600, allow_errors=True, resources={"metadata": {"path": str(folder)}})
     started = time.perf_counter()
@@ -428,7 +434,8 @@ def embedded_gifs(nb) -> list[int]:
                 sizes.append(len(base64.b64decode(data["image/gif"])))
             elif "text/html" in data:
                 html = "".join(data["text/html"]) if isinstance(data["text/html"], list) else data["text/html"]
-                sizes += [len(base64.b64decode(b)) for b in re.findall(r"data:image/gif;base64,([A-Za-z0-9+/=]+)", html)]
+                sizes += [len(base64.b64decode(b))
+                          for b in re.findall(r"data:image/gif;base64,([A-Za-z0-9+/=]+)", html)]
     return sizes
 
 
@@ -555,7 +562,8 @@ def site_html(build: bool, workdir: Path) -> tuple[Path | None, str]:
     # Build a copy, so a build in the working tree at the same time is not disturbed.
     root = workdir / "site"
     for name in ("jupyter_book", "notebooks"):
-        shutil.copytree(REPO / name, root / name, ignore=shutil.ignore_patterns("_build", "lessons", ".ipynb_checkpoints"))
+        shutil.copytree(REPO / name, root / name,
+                        ignore=shutil.ignore_patterns("_build", "lessons", ".ipynb_checkpoints"))
     for name in ("README.md", "requirements.txt"):
         shutil.copy2(REPO / name, root / name)
     shutil.copytree(REPO / "helpers", root / "helpers", ignore=shutil.ignore_patterns("__pycache__"))
@@ -567,7 +575,8 @@ def site_html(build: bool, workdir: Path) -> tuple[Path | None, str]:
 
 def install_sizes(venv: str | None) -> dict:
     text = (REPO / "README.md").read_text(encoding="utf-8")
-    found = {who: float(mb) for who, mb in re.findall(r"^\| (Students and teachers|Authors and CI) \|[^|]*\| (\d+) MB", text, re.M)}
+    rows = re.findall(r"^\| (Students and teachers|Authors and CI) \|[^|]*\| (\d+) MB", text, re.M)
+    found = {who: float(mb) for who, mb in rows}
     sizes = {"students (README, du -sh .venv)": found.get("Students and teachers"),
              "authors and CI (README, du -sh .venv)": found.get("Authors and CI")}
     if venv:
@@ -608,9 +617,11 @@ def targets(report: dict) -> list[dict]:
     check("all solution notebooks, seconds", report["notebooks"]["total_seconds"], TARGETS["course seconds"], False)
     grading_part = report.get("grading", {})
     for row in grading_part.get("lessons", []):
-        check(f"autograde per hand-in, {row['lesson']}, s", row["seconds_per_hand_in"], TARGETS["hand-in seconds"], False)
+        check(f"autograde per hand-in, {row['lesson']}, s", row["seconds_per_hand_in"], TARGETS["hand-in seconds"],
+              False)
     if "class" in grading_part:
-        check(f"class of {grading_part['class']['hand_ins']}, s", grading_part["class"]["seconds"], TARGETS["class seconds"], False)
+        graded_class = grading_part["class"]
+        check(f"class of {graded_class['hand_ins']}, s", graded_class["seconds"], TARGETS["class seconds"], False)
     gifs = [s for sizes in report["downloads"]["gifs_mb"].values() for s in sizes]
     check("largest GIF, MB", max(gifs) if gifs else None, TARGETS["gif MB"], False)
     pages = report["downloads"]["pages_mb"]
@@ -626,14 +637,18 @@ def heading(report: dict) -> str:
 def overhead_lines(o: dict) -> list[str]:
     """Part 1 of the table: the course's wrappers and loops against plain Gymnasium."""
     game_width = max([len(r["game"]) for r in o["games"]] + [4]) + 2
-    lines = ["", f"1. Overhead: steps/s, medians of {o['repeats']} interleaved repeats; ratios are medians of paired runs",
-              f"{'game':{game_width}s}{'gymnasium':>11s}{'helpers':>10s}{'ratio':>7s}{'run_episode':>13s}{'ratio':>7s}{'train':>9s}{'ratio':>7s}"]
+    lines = ["", f"1. Overhead: steps/s, medians of {o['repeats']} interleaved repeats; "
+                 "ratios are medians of paired runs",
+             f"{'game':{game_width}s}{'gymnasium':>11s}{'helpers':>10s}{'ratio':>7s}{'run_episode':>13s}{'ratio':>7s}"
+             f"{'train':>9s}{'ratio':>7s}"]
     for r in o["games"]:
         s = r["steps_per_s"]
-        lines.append(f"{r['game']:{game_width}s}{s['gymnasium.make']:11.0f}{s['helpers.make']:10.0f}{r['make_ratio']:7.2f}"
-                     f"{s['run_episode']:13.0f}{r['run_episode_ratio']:7.2f}{s['train']:9.0f}{r['train_ratio']:7.2f}")
+        lines.append(f"{r['game']:{game_width}s}{s['gymnasium.make']:11.0f}{s['helpers.make']:10.0f}"
+                     f"{r['make_ratio']:7.2f}{s['run_episode']:13.0f}{r['run_episode_ratio']:7.2f}{s['train']:9.0f}"
+                     f"{r['train_ratio']:7.2f}")
     lines.append("  (run_episode and train against an env.step loop on helpers.make; same actions in every column)")
-    lines.append("  Reference agents through helpers against a bare gymnasium.make loop replaying the actions they chose:")
+    lines.append("  Reference agents through helpers against a bare gymnasium.make loop replaying the actions "
+                 "they chose:")
     for r in o["reference_agents"]:
         s = r["steps_per_s"]
         lines.append(f"  {r['lesson']} {r['agent']} on {r['game']}: {s['reference agent']:.0f} steps/s, "
@@ -645,7 +660,8 @@ def table(report: dict) -> str:
     lines = [heading(report), *overhead_lines(report["overhead"])]
     le = report["learning"]
     named = [r for r in le["agents"] if "skipped" not in r]
-    who = max([len(r["lesson"] + " " + r["agent"]) for r in named] + [len(b["player"]) for b in le["baselines"]] + [14]) + 2
+    who = max([len(r["lesson"] + " " + r["agent"]) for r in named] + [len(b["player"]) for b in le["baselines"]]
+              + [14]) + 2
     where = max([len(r["game"]) for r in named] + [len(b["game"]) for b in le["baselines"]] + [4]) + 2
     wide = max([len(lesson) for lesson in report["meta"]["lessons"]] + [3]) + 2  # a lesson's name in parts 3-5
     lines += ["", f"2. Learning: seeds {le['seeds']} (never used for tuning or grading); a learning agent: "
@@ -657,9 +673,11 @@ def table(report: dict) -> str:
         if "skipped" in r:
             lines.append(f"{r['lesson'] + ' ' + r.get('agent', ''):{who}s}skipped: {r['skipped']}")
             continue
-        trained = f"{round(r['training_games']):6d}{r['train_seconds_median']:8.2f}" if "training_games" in r else f"{'-':>6s}{'-':>8s}"
-        lines.append(f"{r['lesson'] + ' ' + r['agent']:{who}s}{r['game']:{where}s}{r['mean']:8.2f}{r['std']:7.2f}{r['min']:7.1f}"
-                     f"{r['max']:7.1f}{r['random']['mean']:8.2f}{str(r['reward_threshold'] if r['reward_threshold'] is not None else '-'):>10s}{trained}")
+        trained = (f"{round(r['training_games']):6d}{r['train_seconds_median']:8.2f}" if "training_games" in r
+                   else f"{'-':>6s}{'-':>8s}")
+        threshold = str(r["reward_threshold"] if r["reward_threshold"] is not None else "-")
+        lines.append(f"{r['lesson'] + ' ' + r['agent']:{who}s}{r['game']:{where}s}{r['mean']:8.2f}{r['std']:7.2f}"
+                     f"{r['min']:7.1f}{r['max']:7.1f}{r['random']['mean']:8.2f}{threshold:>10s}{trained}")
     for b in le["baselines"]:
         lines.append(f"{b['player']:{who}s}{b['game']:{where}s}{b['mean']:8.2f}{b['std']:7.2f}{b['min']:7.1f}{b['max']:7.1f}"
                      f"{'':8s}{str(b['reward_threshold'] if b['reward_threshold'] is not None else '-'):>10s}")
@@ -668,7 +686,8 @@ def table(report: dict) -> str:
                      f"wins {r['win']:.1%}, draws {r['draw']:.1%}, losses {r['loss']:.1%}, illegal {r['illegal']:.1%}")
     nb = report["notebooks"]
     lines += ["", "3. Solution notebooks, run top to bottom with nbclient"]
-    lines += [f"  {r['lesson']:{wide}s}{r['seconds']:7.1f} s" + (f"  ({r['errors']} error outputs)" if r["errors"] else "")
+    lines += [f"  {r['lesson']:{wide}s}{r['seconds']:7.1f} s"
+              + (f"  ({r['errors']} error outputs)" if r["errors"] else "")
               for r in nb["lessons"]]
     lines.append(f"  {'all':{wide}s}{nb['total_seconds']:7.1f} s")
     g = report.get("grading", {})
@@ -683,14 +702,16 @@ def table(report: dict) -> str:
     if "class" in g:
         c = g["class"]
         lines.append(f"  class of {c['hand_ins']} on {c['lesson']} (one looping, one crashing): {c['seconds']:.0f} s, "
-                     f"{c['seconds_per_hand_in']:.1f} s per hand-in; {c['graded']} graded, {c['full_marks']} full marks "
+                     f"{c['seconds_per_hand_in']:.1f} s per hand-in; {c['graded']} graded, "
+                     f"{c['full_marks']} full marks "
                      f"({c['max_score']:g}), looping {c['looping_score']}, crashing {c['crashing_score']}")
     d = report["downloads"]
     lines += ["", "5. Downloads (MB)"]
     lines += [f"  release {lesson:{wide}s}{mb:7.3f}" for lesson, mb in d["release_notebooks_mb"].items()]
     for lesson, sizes in d["gifs_mb"].items():
         if sizes:
-            lines.append(f"  GIFs in {lesson:{wide}s}{len(sizes):2d} GIFs, largest {max(sizes):.3f}, all {sum(sizes):.3f}")
+            lines.append(f"  GIFs in {lesson:{wide}s}{len(sizes):2d} GIFs, largest {max(sizes):.3f}, "
+                         f"all {sum(sizes):.3f}")
     if d["pages_mb"]:
         big = max(d["pages_mb"], key=d["pages_mb"].get)
         lines.append(f"  site ({d['site']}): {len(d['pages_mb'])} pages, largest {big} {d['pages_mb'][big]:.3f}, "
@@ -698,10 +719,11 @@ def table(report: dict) -> str:
     else:
         lines.append(f"  site: {d['site']}")
     lines += [f"  install, {who}: {mb:.0f}" for who, mb in d["install_mb"].items() if mb is not None]
-    lines += ["", "Wall time of each part (s): " + ", ".join(f"{k} {v:.0f}" for k, v in report["meta"]["part_seconds"].items())
-              + f"; all {report['meta']['seconds']:.0f}"]
+    part_seconds = ", ".join(f"{k} {v:.0f}" for k, v in report["meta"]["part_seconds"].items())
+    lines += ["", f"Wall time of each part (s): {part_seconds}; all {report['meta']['seconds']:.0f}"]
     lines += ["", "Targets"]
-    lines += [f"  {'met ' if t['met'] else 'MISS'} {t['target']}: {t['value']:.3g} (target {'>=' if t['at_least'] else '<='} {t['limit']:g})"
+    lines += [f"  {'met ' if t['met'] else 'MISS'} {t['target']}: {t['value']:.3g} "
+              f"(target {'>=' if t['at_least'] else '<='} {t['limit']:g})"
               for t in report["targets"]]
     return "\n".join(lines)
 
@@ -735,8 +757,11 @@ def main(argv=None) -> dict:
 
     # The smoke run grades while the rest runs (its timings mean nothing); the full run times each part alone.
     pool = ThreadPoolExecutor(max_workers=1)
-    grade = lambda: grading(all_lessons[:1] if smoke else all_lessons, 1 if smoke else options.hand_ins,  # noqa: E731
-                            None if smoke else options.class_lesson, options.class_size, workdir / "grading")
+
+    def grade():
+        return grading(all_lessons[:1] if smoke else all_lessons, 1 if smoke else options.hand_ins,
+                       None if smoke else options.class_lesson, options.class_size, workdir / "grading")
+
     grading_job = pool.submit(grade) if smoke and not (options.skip_grading or options.overhead_only) else None
     agents = reference_agents()
     report = {"meta": {"date": datetime.date.today().isoformat(),
@@ -753,7 +778,8 @@ def main(argv=None) -> dict:
     done("overhead")
     if options.overhead_only:
         pool.shutdown()
-        print(json.dumps(report, indent=1) if options.json else "\n".join([heading(report), *overhead_lines(report["overhead"])]))
+        print(json.dumps(report, indent=1) if options.json
+              else "\n".join([heading(report), *overhead_lines(report["overhead"])]))
         return report
     seeds = EVAL_SEEDS[:2] if smoke else EVAL_SEEDS
     report["learning"] = learning(agents, seeds, games_override=20 if smoke else None)

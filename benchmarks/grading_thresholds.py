@@ -105,8 +105,9 @@ def exploration(seeds: int) -> None:
             squares.append(sum(squares_that_reach_goal(env, agent).values()))
             recent.append(np.mean(scores[-50:]))
             valued.append(squares_with_a_favourite(env, agent.q)[0])
-        print(f"{name:28s}{reached:>14d} of {seeds:<4d}{np.mean(squares):>20.1f} (min {min(squares):2d}, max {max(squares):2d})"
-              f"{np.mean(recent):>19.2f}{np.mean(valued):>16.1f} (min {min(valued):2d})", flush=True)
+        print(f"{name:28s}{reached:>14d} of {seeds:<4d}{np.mean(squares):>20.1f} "
+              f"(min {min(squares):2d}, max {max(squares):2d}){np.mean(recent):>19.2f}{np.mean(valued):>16.1f} "
+              f"(min {min(valued):2d})", flush=True)
 
 
 if __name__ == "__main__":

@@ -44,7 +44,8 @@ def lesson_answers() -> dict:
             continue
         tree = ast.parse(cell.source)
         kept = [node for node in tree.body if isinstance(node, ast.FunctionDef)
-                or (isinstance(node, ast.Assign) and all(isinstance(t, ast.Name) and t.id.isupper() for t in node.targets))]
+                or (isinstance(node, ast.Assign)
+                    and all(isinstance(t, ast.Name) and t.id.isupper() for t in node.targets))]
         exec(compile(ast.Module(body=kept, type_ignores=[]), f"{LESSON}: definitions", "exec"), answers)
     return answers
 
@@ -73,7 +74,9 @@ def _train(answers, climb, start_seed, climb_seed, noise=1.0, rounds=100):
 
 def _probe(choose, weights) -> tuple[int, int]:
     """The judge's angular-velocity probe on the seeds the tiers use: (fewest states that change, most)."""
-    act = lambda state: choose(weights, np.asarray(state, dtype=np.float32))  # noqa: E731
+    def act(state):
+        return choose(weights, np.asarray(state, dtype=np.float32))
+
     changes = [angular_velocity_probe(act, seed)[0] for seed in (0, 1000, 2000)]
     return min(changes), max(changes)
 

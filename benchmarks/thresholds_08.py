@@ -76,7 +76,8 @@ def measure(seeds: int = 10, games: int = 100, first_seed: int = 0) -> None:
             f"fresh 9000+{games}": range(9000, 9000 + games)}
     limits = (NEEDED, NEEDED - 1)  # the test's bar, and one game lower for comparison
     print(f"Lesson 08: reference MountainCarAgent, agent seeds {first_seed}-{first_seed + seeds - 1}, trained as the "
-          f"lesson's cell does ({ROUND * ROUNDS} games at most, then a new agent, {ATTEMPTS} agents at most); games played as the judge plays them; a test "
+          f"lesson's cell does ({ROUND * ROUNDS} games at most, then a new agent, {ATTEMPTS} agents at most); "
+          "games played as the judge plays them; a test "
           f"passes with {NEEDED} of 10 reaching the flag")
     print(f"{'seed':>4} {'games':>5} {'train s':>7} {'visible':>8} {'hidden':>7} {'fresh: reached':>15} "
           f"{'fresh mean':>10} " + " ".join(f"{f'blocks >= {n}':>11}" for n in limits))

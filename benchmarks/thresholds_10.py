@@ -60,7 +60,8 @@ def measure(seeds: int = 30, games: int = 300) -> None:
     agent_class, board_key, legal_actions = answers["TicTacToeAgent"], answers["board_key"], answers["legal_actions"]
     training = 8000  # GAMES in the lesson's training cell
     print(f"Lesson 10, Exercise 4: reference agent, {training} training games, agent seeds 0-{seeds - 1}, "
-          f"{GRADED_GAMES} games per check ({max(games, GRADED_GAMES)} fresh); pass = at least {MIN_WINS:.0%} wins and at most {MAX_LOSSES:.0%} losses")
+          f"{GRADED_GAMES} games per check ({max(games, GRADED_GAMES)} fresh); "
+          f"pass = at least {MIN_WINS:.0%} wins and at most {MAX_LOSSES:.0%} losses")
     results = {name: [] for name in SEEDS}
     started = time.time()
     for agent_seed in range(seeds):

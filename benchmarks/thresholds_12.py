@@ -138,7 +138,8 @@ def wrong_agents(answers, env, seeds: int = 3) -> None:
         for seed in range(seeds):
             agent = cls(seed=seed)
             helpers.train(env, agent, games=GAMES, seed=0, progress=False)
-            means.append((greedy_scores(env, agent, range(20)).mean(), greedy_scores(env, agent, range(5000, 5020)).mean()))
+            means.append((greedy_scores(env, agent, range(20)).mean(),
+                          greedy_scores(env, agent, range(5000, 5020)).mean()))
         shown = ", ".join(f"{v:.0f}/{h:.0f}" for v, h in means)
         print(f"{name} (agent seeds 0-{seeds - 1}, visible/hidden averages): {shown}", flush=True)
 
