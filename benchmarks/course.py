@@ -566,7 +566,8 @@ def site_html(build: bool, workdir: Path) -> tuple[Path | None, str]:
                         ignore=shutil.ignore_patterns("_build", "lessons", ".ipynb_checkpoints"))
     for name in ("README.md", "requirements.txt"):
         shutil.copy2(REPO / name, root / name)
-    shutil.copytree(REPO / "helpers", root / "helpers", ignore=shutil.ignore_patterns("__pycache__"))
+    for package in ("helpers", "judge"):  # the lessons' checks start the judge from beside helpers/
+        shutil.copytree(REPO / package, root / package, ignore=shutil.ignore_patterns("__pycache__"))
     subprocess.run([sys.executable, "-c", "from jupyter_book.cli.main import main; main()", "build",
                     str(root / "jupyter_book")], cwd=root, capture_output=True, text=True, timeout=900)
     html = root / "jupyter_book" / "_build" / "html"

@@ -37,7 +37,7 @@ import numpy as np
 from PIL import Image
 
 from helpers.demos import not_done_message
-from helpers.envs.tictactoe import AGENT_COLOUR, EMPTY, MINE, OPPONENT_COLOUR, TicTacToeEnv, _SWAP
+from helpers.envs.tictactoe import AGENT_COLOUR, EMPTY, MINE, OPPONENT_COLOUR, SWAP_MARKS, TicTacToeEnv
 
 FIRST = {"you": "agent", "opponent": "opponent", "random": "random"}
 VALUE_SIDES = ("opponent", "you")
@@ -241,7 +241,7 @@ class Board:
         shown, trouble = [""] * 9, ""
         board = self.env._board if self.values_for == "you" else self._chosen_on
         if self.values is not None and board is not None:
-            view = board if self.values_for == "you" else _SWAP[board]
+            view = board if self.values_for == "you" else SWAP_MARKS[board]
             try:
                 given = list(self.values(view.copy()))
                 if len(given) != 9:

@@ -42,7 +42,7 @@ LINES = np.array(
 _LINE_TUPLES = tuple(tuple(int(c) for c in line) for line in LINES)
 
 # Indexing this with a board swaps the two players' marks (0 stays 0, 1 <-> 2).
-_SWAP = np.array([EMPTY, THEIRS, MINE])
+SWAP_MARKS = np.array([EMPTY, THEIRS, MINE])
 
 OPPONENT_NAMES = ("random", "perfect")
 FIRST_PLAYERS = ("agent", "opponent", "random")
@@ -311,7 +311,7 @@ class TicTacToeEnv(gym.Env):
 
     def _play_opponent(self) -> tuple[int, bool]:
         legal = np.flatnonzero(self._board == EMPTY)
-        their_view = _SWAP[self._board]  # the opponent's own marks as 1, like the agent's
+        their_view = SWAP_MARKS[self._board]  # the opponent's own marks as 1, like the agent's
         cell = self._opponent_move(their_view, self.np_random)
         illegal = self._board[cell] != EMPTY
         if illegal:

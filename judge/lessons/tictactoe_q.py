@@ -13,7 +13,7 @@ from helpers.checks.qlearning import AGENT_PARAMETERS
 from helpers.checks.tictactoe_q import AGENT_SETTINGS, ROWS
 from judge.agents import Agent
 from judge.toolkit import Fail, Task, close, shown
-from helpers.envs.tictactoe import TicTacToeEnv, _SWAP, board_index
+from helpers.envs.tictactoe import SWAP_MARKS, TicTacToeEnv, board_index
 
 # Exercise 4: what a trained agent must reach, moving first, against the random player (how often
 # a correct one misses it: benchmarks/README.md, "Lesson 10").
@@ -58,7 +58,7 @@ def _key_mistakes(board) -> dict[str, int]:
         "it counted in base 10: each square is worth 3 times the one before it (1, 3, 9, 27, ...), "
         "not 10 times": int(sum(int(c) * 10 ** i for i, c in enumerate(cells))),
         "it swapped the two players: the board's own numbers (1 for your mark, 2 for the opponent's) are the "
-        "digits, so don't change them": board_index(_SWAP[cells]),
+        "digits, so don't change them": board_index(SWAP_MARKS[cells]),
         "it only added up the squares: multiply each square by its place value 3 ** square first":
             int(cells.sum()),
         "it used 2 as the base: each square has 3 possible values (0, 1, 2), so the base is 3":
@@ -150,7 +150,7 @@ _NEXT = [1, 2, 1,
 
 
 def _swap(board) -> list[int]:
-    return [int(c) for c in _SWAP[np.array(board)]]
+    return [int(c) for c in SWAP_MARKS[np.array(board)]]
 
 
 def _move(got, board) -> int:
