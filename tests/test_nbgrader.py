@@ -278,7 +278,7 @@ def graded(request, tmp_path_factory, copy_course, nbgrader):
         {
             item.callspec.params["lesson"]
             for item in request.session.items
-            if item.module is request.module and "graded" in item.fixturenames
+            if getattr(item, "module", None) is request.module and "graded" in item.fixturenames
         }
     )
     root = tmp_path_factory.mktemp("graded")

@@ -196,7 +196,8 @@ def test_page_in_browser(page, site, server, browser):
         title = _expected_title(page)
         h1 = _clean_text(tab.locator("article h1").first.inner_text())
         assert h1 == _clean_text(title), f"{page}: the page's heading is {h1!r}, expected {title!r}"
-        assert _clean_text(title) in tab.title(), f"{page}: the browser title {tab.title()!r} lacks {title!r}"
+        shown = tab.title()
+        assert _clean_text(title) in _clean_text(shown), f"{page}: the browser title {shown!r} lacks {title!r}"
         article = tab.locator("article")
         text = article.inner_text()
         assert len(text) > 400, f"{page}: the page has almost no content ({len(text)} characters)"
